@@ -1,0 +1,46 @@
+# Set-up, tests and the book. Run from the repository root.
+PYTHON ?= python3
+TEX_PACKAGES = texlive-latex-recommended texlive-latex-extra texlive-fonts-recommended \
+               texlive-xetex latexmk fonts-freefont-otf xindy poppler-utils
+
+.PHONY: setup setup-tex test test-package test-book book pdf refresh bench clean
+
+setup:                      ## pip requirements, the package (editable) and MathJax
+	$(PYTHON) -m pip install -r environment.txt
+	$(PYTHON) -m pip install -e .
+	npm install --no-audit --no-fund
+	$(PYTHON) -c "import matplotlib.pyplot"   # build the font cache before any notebook runs
+
+setup-tex:                  ## TeX Live for the PDF (Debian, as root)
+	apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $(TEX_PACKAGES)
+
+test: test-package test-book
+
+test-package:
+	$(PYTHON) -m pytest tests/
+
+test-book:                  ## re-execute every chapter and compare with its stored outputs
+	$(PYTHON) -m pytest --nbval book/
+
+_static/mathjax/tex-chtml.js: node_modules/mathjax/es5/tex-chtml.js
+	mkdir -p _static/mathjax/output/chtml/fonts
+	cp node_modules/mathjax/es5/tex-chtml.js _static/mathjax/
+	cp -r node_modules/mathjax/es5/output/chtml/fonts/woff-v2 _static/mathjax/output/chtml/fonts/
+
+node_modules/mathjax/es5/tex-chtml.js:
+	npm install --no-audit --no-fund
+
+book: _static/mathjax/tex-chtml.js   ## HTML into _build/html
+	jupyter-book build --all -W -n --keep-going .
+
+pdf:                        ## PDF into _build/latex/
+	jupyter-book build --all -W -n --keep-going --builder pdflatex .
+
+refresh:                    ## re-execute the chapters in place after an intended change
+	$(PYTHON) scripts/refresh_notebooks.py
+
+bench:
+	$(PYTHON) benchmarks/run.py
+
+clean:
+	rm -rf _build _static/mathjax

@@ -1,0 +1,236 @@
+"""The thesis' method as a second, independent route: Lagrange's equation in SymPy.
+
+Each body is a :class:`sympy.physics.mechanics.RigidBody` whose frame is oriented by finite
+body-fixed yaw-pitch-roll rotations; each element's attachment point is a
+:class:`~sympy.physics.mechanics.Point` fixed in its body. From the exact positions follow
+the kinetic energy T, the potential energy V (springs and gravity) and Rayleigh's
+dissipation function D. Lagrange's equation
+
+    d/dt(dT/dq') - dT/dq + dV/dq + dD/dq' = 0
+
+is applied to each of the 15 coordinates, and the equations are linearised about the
+reference configuration (spec: gravity sets the preload only, so no geometric stiffness),
+giving M q'' + C q' + K q = K_r r + C_r r' with r the track input at each contact. The
+derivation is generic over the element layout: every element has its own k, c and
+attachment-point symbols. None of :mod:`.model`'s kinematics is used here.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import pickle
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+from sympy.physics.mechanics import Point, ReferenceFrame, RigidBody, dynamicsymbols, inertia
+
+from .model import BODIES, DOF_NAMES, MOTIONS
+
+CACHE_DIR = Path.home() / ".cache" / "monorail_model"
+_TAG = {"running_tyre": "rt", "guide_wheel": "gw", "stabilizing_wheel": "sw", "air_spring": "as"}
+
+
+@dataclass
+class Derivation:
+    """Symbolic result: energies, linear equations and matrices in the 15 coordinates."""
+
+    q: list            # 15 generalized coordinates (functions of t), DOF order
+    r: list            # track input at each contact (functions of t)
+    body_symbols: dict   # body -> (m, I_roll, I_pitch, I_yaw, X, Z)
+    element_symbols: list  # per element: (k, c, x, y, z)
+    g: sp.Symbol
+    layout: tuple      # per element: (name, type, body_a, body_b, axis)
+    T: sp.Expr
+    V: sp.Expr
+    D: sp.Expr
+    M: sp.Matrix
+    C: sp.Matrix
+    K: sp.Matrix
+    Kr: sp.Matrix      # 15 x n_contacts: generalized force per unit track displacement
+    Cr: sp.Matrix      # 15 x n_contacts: generalized force per unit track velocity
+    equations: list    # 15 sympy Eq, linear, about static equilibrium
+
+    @property
+    def contact_names(self):
+        return [lay[0] for lay in self.layout if lay[3] == "track"]
+
+
+def _layout(elements) -> tuple:
+    return tuple((e.name, e.type, e.body_a, e.body_b, e.axis) for e in elements.itertuples())
+
+
+def derive(elements) -> Derivation:
+    """Derive the equations of motion for the element layout of ``elements`` (cached)."""
+    return _derive_cached(_layout(elements))
+
+
+@functools.lru_cache(maxsize=8)
+def _derive_cached(layout: tuple) -> Derivation:
+    key = hashlib.sha256(repr((layout, sp.__version__, Path(__file__).read_bytes())).encode())
+    path = CACHE_DIR / f"lagrange-{key.hexdigest()[:16]}.pkl"
+    if path.exists():
+        try:
+            return pickle.loads(path.read_bytes())
+        except Exception:  # a stale or partial cache file is rebuilt
+            path.unlink(missing_ok=True)
+    result = _derive(layout)
+    try:
+        CACHE_DIR.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        tmp.write_bytes(pickle.dumps(result))
+        tmp.replace(path)
+    except OSError:
+        pass  # a read-only home only costs the cold derivation next time
+    return result
+
+
+def _derive(layout: tuple) -> Derivation:
+    t = dynamicsymbols._t
+    q = dynamicsymbols(" ".join(DOF_NAMES))
+    qd = [qi.diff(t) for qi in q]
+    g = sp.Symbol("g", positive=True)
+    N = ReferenceFrame("N")
+    O = Point("O")
+    O.set_vel(N, 0)
+
+    frames, cgs, bodies, body_symbols = {}, {}, [], {}
+    for j, name in enumerate(BODIES):
+        y, z, roll, pitch, yaw = q[5 * j:5 * j + 5]
+        m, Ix, Iy, Iz = sp.symbols(f"m_{name} I_x{name} I_y{name} I_z{name}", positive=True)
+        X, Z = sp.symbols(f"X_{name} Z_{name}", real=True)
+        body_symbols[name] = (m, Ix, Iy, Iz, X, Z)
+        B = ReferenceFrame(f"B_{name}")
+        B.orient_body_fixed(N, (yaw, pitch, roll), "ZYX")
+        G = O.locatenew(f"G_{name}", X * N.x + y * N.y + (Z + z) * N.z)
+        G.set_vel(N, G.pos_from(O).dt(N))
+        frames[name], cgs[name] = B, G
+        bodies.append(RigidBody(name, G, B, m, (inertia(B, Ix, Iy, Iz), G)))
+    T = sum(body.kinetic_energy(N) for body in bodies)
+    V = sum(g * body_symbols[b][0] * (body_symbols[b][5] + q[5 * j + 1]) for j, b in enumerate(BODIES))
+
+    def displacement(body, point_xyz, axis_vec):
+        """Displacement along a frame axis of the material point of ``body`` that sits at
+        ``point_xyz`` in the reference configuration (exact, finite rotations)."""
+        m, Ix, Iy, Iz, X, Z = body_symbols[body]
+        B, G = frames[body], cgs[body]
+        x, y, z = point_xyz
+        P = G.locatenew("P", (x - X) * B.x + y * B.y + (z - Z) * B.z)
+        return (P.pos_from(O) - (x * N.x + y * N.y + z * N.z)).dot(axis_vec)
+
+    axes = {"x": N.x, "y": N.y, "z": N.z}
+    element_symbols, r, D = [], [], sp.Integer(0)
+    element_energy = []  # per element: (bodies it joins, its V term, its D term)
+    counters = {}
+    for name, typ, body_a, body_b, axis in layout:
+        tag = _TAG.get(typ, typ) + (axis if typ == "air_spring" else "")
+        counters[tag] = counters.get(tag, 0) + 1
+        sym = sp.symbols(f"k_{tag}{counters[tag]} c_{tag}{counters[tag]} "
+                         f"x_{tag}{counters[tag]} y_{tag}{counters[tag]} z_{tag}{counters[tag]}",
+                         real=True)
+        element_symbols.append(sym)
+        k, c, x, y, z = sym
+        delta = displacement(body_a, (x, y, z), axes[axis])
+        if body_b == "track":
+            rk = dynamicsymbols(f"r_{tag}{counters[tag]}")
+            r.append(rk)
+            delta -= rk
+        else:
+            delta -= displacement(body_b, (x, y, z), axes[axis])
+        v_e, d_e = k * delta**2 / 2, c * delta.diff(t) ** 2 / 2
+        V += v_e
+        D += d_e
+        element_energy.append(({body_a, body_b}, v_e, d_e))
+
+    # Lagrange's equation for each coordinate, then linearisation about q = q' = r = 0.
+    # T is a sum over bodies and V, D sums over elements, so the equation of a coordinate
+    # of body j takes T_j and the elements that touch body j (the others do not depend on it).
+    qdd = [qi.diff(t) for qi in qd]
+    rd = [rk.diff(t) for rk in r]
+    plain = _Plain(q, qd, qdd, r, rd)
+    nq, nqd, nqdd, nr, nrd = plain.q, plain.u, plain.a, plain.r, plain.s
+    # Linearise each equation E(x) about x = 0 by its first-order term dE(eps x)/d eps at
+    # eps = 0 (the constant gravity term, balanced by the static preload, drops out).
+    eps = sp.Symbol("epsilon")
+    scale = {v: eps * v for v in nq + nqd + nqdd + nr + nrd}
+    rows = {key: [] for key in ("M", "C", "K", "Kr", "Cr")}
+    for j, name in enumerate(BODIES):
+        Tj = plain(bodies[j].kinetic_energy(N))
+        Vj = plain(sum((v for bs, v, _ in element_energy if name in bs), sp.Integer(0))
+                   + g * body_symbols[name][0] * (body_symbols[name][5] + q[5 * j + 1]))
+        Dj = plain(sum((d for bs, _, d in element_energy if name in bs), sp.Integer(0)))
+        local = range(5 * j, 5 * j + 5)
+        for i in local:
+            dT_dqd = Tj.diff(nqd[i])
+            ddt = sum(dT_dqd.diff(nq[l]) * nqd[l] + dT_dqd.diff(nqd[l]) * nqdd[l] for l in local)
+            E = ddt - Tj.diff(nq[i]) + Vj.diff(nq[i]) + Dj.diff(nqd[i])
+            E1 = sp.expand(E.xreplace(scale).diff(eps).xreplace({eps: 0}))
+            rows["M"].append([E1.coeff(v) for v in nqdd])
+            rows["C"].append([E1.coeff(v) for v in nqd])
+            rows["K"].append([E1.coeff(v) for v in nq])
+            rows["Kr"].append([-E1.coeff(v) for v in nr])
+            rows["Cr"].append([-E1.coeff(v) for v in nrd])
+    M, C, K, Kr, Cr = (sp.Matrix(rows[key]).applyfunc(sp.expand)
+                       for key in ("M", "C", "K", "Kr", "Cr"))
+    qv, qdv, qddv = sp.Matrix(q), sp.Matrix(qd), sp.Matrix(qdd)
+    lhs = M * qddv + C * qdv + K * qv
+    rhs = Kr * sp.Matrix(r) + Cr * sp.Matrix(rd)
+    equations = [sp.Eq(lhs[i], rhs[i]) for i in range(15)]
+    return Derivation(q=q, r=r, body_symbols=body_symbols, element_symbols=element_symbols,
+                      g=g, layout=layout, T=T, V=V, D=D, M=M, C=C, K=K, Kr=Kr, Cr=Cr,
+                      equations=equations)
+
+
+class _Plain:
+    """Replaces q'', q', q, r', r (functions of t) with plain symbols, derivatives first."""
+
+    def __init__(self, q, qd, qdd, r, rd):
+        def plain(n, letter):
+            return list(sp.symbols(f"{letter}0:{n}", real=True)) if n else []
+        self.q, self.u, self.a = plain(len(q), "q"), plain(len(q), "u"), plain(len(q), "a")
+        self.r, self.s = plain(len(r), "r"), plain(len(r), "s")
+        self.first = dict(zip(qdd, self.a)) | dict(zip(qd, self.u)) | dict(zip(rd, self.s))
+        self.second = dict(zip(q, self.q)) | dict(zip(r, self.r))
+
+    def __call__(self, expr):
+        return expr.xreplace(self.first).xreplace(self.second)
+
+
+def parameter_values(derivation: Derivation, bodies, elements, gravity: float) -> dict:
+    """Map every symbol of ``derivation`` to its value for the given body and element tables."""
+    values = {derivation.g: gravity}
+    for name, (m, Ix, Iy, Iz, X, Z) in derivation.body_symbols.items():
+        row = bodies.loc[name]
+        values.update({m: row["mass"], Ix: row["roll_inertia"], Iy: row["pitch_inertia"],
+                       Iz: row["yaw_inertia"], X: row["x"], Z: row["z"]})
+    for (k, c, x, y, z), e in zip(derivation.element_symbols, elements.itertuples()):
+        values.update({k: e.k, c: e.c, x: e.x, y: e.y, z: e.z})
+    return values
+
+
+@functools.lru_cache(maxsize=8)
+def _lambdified(layout: tuple):
+    d = _derive_cached(layout)
+    symbols = [d.g] + [s for b in BODIES for s in d.body_symbols[b]] + \
+        [s for es in d.element_symbols for s in es]
+    return symbols, sp.lambdify([symbols], [d.M, d.C, d.K, d.Kr, d.Cr], "numpy")
+
+
+def numeric_matrices(bodies, elements, gravity: float) -> dict:
+    """M, C, K, Kr, Cr (numpy) of the symbolic route for a body and element table."""
+    layout = _layout(elements)
+    d = _derive_cached(layout)
+    symbols, fn = _lambdified(layout)
+    values = parameter_values(d, bodies, elements, gravity)
+    out = fn([values[s] for s in symbols])
+    return dict(zip(("M", "C", "K", "Kr", "Cr"), (np.array(m, dtype=float) for m in out)))
+
+
+def model_matrices(model) -> dict:
+    """The symbolic route's matrices for a :class:`~monorail_model.model.Model`."""
+    return numeric_matrices(model.bodies, model.elements, model.gravity)
+
+
+__all__ = ["Derivation", "derive", "numeric_matrices", "model_matrices", "parameter_values",
+           "MOTIONS"]

@@ -1,0 +1,202 @@
+"""Time response: the central-difference method (spec Section 4) and a converged reference.
+
+The scheme, with centred velocity, is
+
+    (M/dt^2 + C/(2 dt)) x_{n+1} = F_n - (K - 2M/dt^2) x_n - (M/dt^2 - C/(2 dt)) x_{n-1},
+
+started with x_{-1} = x_0 - dt v_0 + dt^2 a_0 / 2. The effective matrix is factorised once;
+its factors give the two propagation matrices, so each step is one matrix-vector product
+into preallocated storage. Stable only for dt < dt_crit = 2 / omega_max.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import scipy.linalg
+from scipy.integrate import solve_ivp
+
+from .model import DOF_NAMES, DOF_UNITS, Model, build_model
+from .scenarios import Scenario, get_scenario, load_scenarios
+from .static import static_response
+from .track import TrackInput
+from .vehicle import InputError, check_number, load_vehicle
+
+
+def critical_time_step(model: Model) -> float:
+    """dt_crit = 2 / omega_max (s) of the undamped system."""
+    w2 = scipy.linalg.eigh(model.K, model.M, eigvals_only=True)
+    return 2.0 / np.sqrt(w2.max())
+
+
+def check_time_step(model: Model, dt: float) -> float:
+    dt = check_number(dt, "time step dt", "positive")
+    dt_crit = critical_time_step(model)
+    if dt >= dt_crit:
+        raise InputError(f"time step dt = {dt:g} s is at or above the central-difference "
+                         f"stability limit dt_crit = 2/omega_max = {dt_crit:.6g} s")
+    return dt
+
+
+def propagation_matrices(M, C, K, dt):
+    """A (15 x 30) and H (15 x 15) with x_{n+1} = A [x_{n-1}; x_n] + H F_n."""
+    M2, C2 = M / dt**2, C / (2 * dt)
+    lu = scipy.linalg.lu_factor(M2 + C2)
+    A = scipy.linalg.lu_solve(lu, np.hstack([C2 - M2, 2 * M2 - K]))
+    H = scipy.linalg.lu_solve(lu, np.eye(len(M)))
+    return A, H
+
+
+def central_difference(M, C, K, F, dt, x0=None, v0=None, callback=None):
+    """Integrate M x'' + C x' + K x = F with forces ``F`` (n x 15) at t_n = n dt.
+
+    Returns x, v, a (n x 15) at the same times: v and a by centred differences, for which
+    one extra step is taken with F held at its last value. ``callback(steps_done)`` is called
+    every 1000 steps (progress bars)."""
+    F = np.asarray(F, float)
+    n, ndof = F.shape
+    x0 = np.zeros(ndof) if x0 is None else np.asarray(x0, float)
+    v0 = np.zeros(ndof) if v0 is None else np.asarray(v0, float)
+    a0 = np.linalg.solve(M, F[0] - C @ v0 - K @ x0)
+    A, H = propagation_matrices(M, C, K, dt)
+    HF = np.empty((n + 1, ndof))
+    np.dot(F, H.T, out=HF[:n])
+    HF[n] = HF[n - 1]
+    X = np.empty((n + 2, ndof))            # X[i] = x_{i-1}
+    X[0] = x0 - dt * v0 + dt**2 / 2 * a0
+    X[1] = x0
+    flat = X.reshape(-1)
+    for i in range(1, n + 1):
+        out = X[i + 1]
+        np.dot(A, flat[(i - 1) * ndof:(i + 1) * ndof], out=out)
+        out += HF[i - 1]
+        if callback is not None and i % 1000 == 0:
+            callback(1000)
+    x = X[1:n + 1]
+    v = (X[2:] - X[:n]) / (2 * dt)
+    a = (X[2:] - 2 * x + X[:n]) / dt**2
+    return x, v, a
+
+
+@dataclass
+class SimulationResult:
+    """Time histories: ``t`` (s); ``x``, ``v``, ``a`` (n x 15, SI, DOF order);
+    ``contact_force`` (n x contacts, N, dynamic part, compression positive) with
+    ``contact_names``; ``static_force`` per contact (N); ``t_entry`` (s) when the trailing
+    contact reaches the irregular section."""
+
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    contact_force: np.ndarray
+    contact_names: list
+    contact_types: list
+    static_force: np.ndarray
+    t_entry: float
+    dt: float
+    model: Model
+    track: TrackInput
+    scenario: Scenario | None = None
+
+    def dof(self, name: str, quantity: str = "displacement") -> np.ndarray:
+        """One DOF's history: quantity 'displacement', 'velocity' or 'acceleration'."""
+        arrays = {"displacement": self.x, "velocity": self.v, "acceleration": self.a}
+        if quantity not in arrays:
+            raise InputError(f"unknown quantity {quantity!r} (one of {', '.join(arrays)})")
+        return arrays[quantity][:, DOF_NAMES.index(name) if name in DOF_NAMES else _bad_dof(name)]
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """All histories, one column per DOF and contact, units in the headers."""
+        cols = {"t [s]": self.t}
+        for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
+            cols[f"{name} [{unit}]"] = self.x[:, i]
+        for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
+            cols[f"{name} acceleration [{unit}/s^2]"] = self.a[:, i]
+        for j, name in enumerate(self.contact_names):
+            cols[f"{name} dynamic force [N]"] = self.contact_force[:, j]
+        return pd.DataFrame(cols)
+
+
+def _bad_dof(name):
+    raise InputError(f"unknown DOF {name!r} (one of {', '.join(DOF_NAMES)})")
+
+
+def contact_forces(model: Model, track: TrackInput, t, x, v) -> np.ndarray:
+    """Dynamic contact forces (N, compression positive): -(k delta + c delta') mirrored for
+    the right-hand lateral wheels, with delta = a x - r."""
+    r, rd = track.inputs(t)
+    B = track.B
+    delta, ddelta = x @ B - r, v @ B - rd
+    e = model.elements.iloc[track.index]
+    sign = np.where(e["type"].isin(["guide_wheel", "stabilizing_wheel"]), e["side"], 1.0)
+    return -(delta * track.k + ddelta * track.c) * sign
+
+
+def simulate(model: Model, track: TrackInput, duration: float, dt: float, x0=None, v0=None,
+             callback=None, scenario: Scenario | None = None) -> SimulationResult:
+    """Central-difference response of ``model`` on ``track`` from t = 0 to ``duration``."""
+    dt = check_time_step(model, dt)
+    duration = check_number(duration, "duration", "positive")
+    n = int(round(duration / dt)) + 1
+    t = np.arange(n) * dt
+    x, v, a = central_difference(model.M, model.C, model.K, track.force(t), dt, x0, v0, callback)
+    static = static_response(model).forces.force.to_numpy()
+    e = model.elements.iloc[track.index]
+    return SimulationResult(t=t, x=x, v=v, a=a, contact_force=contact_forces(model, track, t, x, v),
+                            contact_names=list(e["name"]), contact_types=list(e["type"]),
+                            static_force=static, t_entry=track.t_entry, dt=dt, model=model,
+                            track=track, scenario=scenario)
+
+
+def scenario_track(model: Model, scenario: Scenario) -> TrackInput:
+    return TrackInput(model, scenario.vertical, scenario.lateral, scenario.speed, scenario.lead_in)
+
+
+def simulate_scenario(vehicle, scenario, dt=None, duration=None, scenarios="data/scenarios.yaml",
+                      callback=None) -> SimulationResult:
+    """Run a scenario (a :class:`Scenario` or its name in ``scenarios``) for ``vehicle``
+    (a :class:`Vehicle`, dict or path); ``dt`` and ``duration`` default to the file's."""
+    vehicle = load_vehicle(vehicle)
+    if not isinstance(scenario, Scenario):
+        table = scenarios if isinstance(scenarios, dict) else load_scenarios(scenarios)
+        scenario = get_scenario(table, scenario)
+    model = build_model(vehicle, scenario.load_case)
+    track = scenario_track(model, scenario)
+    duration = scenario.duration if duration is None else check_number(duration, "duration", "positive")
+    if duration <= track.t_entry:
+        raise InputError(f"scenario {scenario.name}: duration {duration:g} s ends before the "
+                         f"trailing contact enters the irregular section at t = {track.t_entry:.3f} s")
+    return simulate(model, track, duration, scenario.time_step if dt is None else dt,
+                    callback=callback, scenario=scenario)
+
+
+def integrate_ivp(model: Model, track: TrackInput, t, x0=None, v0=None, rtol=1e-10, atol=1e-12,
+                  method="DOP853"):
+    """Reference solution by :func:`scipy.integrate.solve_ivp`, integrated piecewise between
+    the times at which a contact crosses a profile breakpoint (the forcing jumps there).
+    Returns x, v at the times ``t``."""
+    t = np.asarray(t, float)
+    Minv = np.linalg.inv(model.M)
+    MK, MC = Minv @ model.K, Minv @ model.C
+    MB = Minv @ track.B
+    k, c = track.k, track.c
+
+    def rhs(time, z):
+        r, rd = track.inputs(np.array([time]))
+        f = MB @ (k * r[0] + c * rd[0])
+        return np.concatenate([z[15:], f - MK @ z[:15] - MC @ z[15:]])
+
+    z = np.concatenate([np.zeros(15) if x0 is None else x0, np.zeros(15) if v0 is None else v0])
+    edges = [t[0], *[b for b in track.breakpoint_times() if t[0] < b < t[-1]], t[-1]]
+    out = np.empty((t.size, 30))
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        sel = (t >= lo) & (t <= hi)
+        sol = solve_ivp(rhs, (lo, hi), z, method=method, rtol=rtol, atol=atol,
+                        t_eval=np.union1d(t[sel], [hi]))
+        if not sol.success:
+            raise RuntimeError(f"solve_ivp failed on [{lo}, {hi}]: {sol.message}")
+        out[sel] = sol.y[:, :-1].T if sol.t[-1] not in t[sel] else sol.y.T
+        z = sol.y[:, -1]
+    return out[:, :15], out[:, 15:]

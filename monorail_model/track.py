@@ -1,0 +1,157 @@
+"""Track irregularity profiles and the input they give each contact (spec Section 4).
+
+A profile is any object with ``displacement(s)`` and ``slope(s)`` (m and m/m, vectorised
+over the track position ``s`` in m) and ``breakpoints`` (positions where the slope jumps).
+The integrators only see these methods, so a measured or random profile plugs in.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .vehicle import InputError, check_number
+
+
+@dataclass(frozen=True)
+class SineProfile:
+    """r(s) = A sin(2 pi s / lambda) for s >= 0 and 0 before (``bounded``), or for all s."""
+
+    amplitude: float
+    wavelength: float
+    bounded: bool = True
+
+    def __post_init__(self):
+        check_number(self.amplitude, "amplitude")
+        check_number(self.wavelength, "wavelength", "positive")
+
+    @property
+    def wavenumber(self) -> float:
+        return 2 * np.pi / self.wavelength
+
+    def displacement(self, s):
+        s = np.asarray(s, float)
+        r = self.amplitude * np.sin(self.wavenumber * s)
+        return np.where(s >= 0, r, 0.0) if self.bounded else r
+
+    def slope(self, s):
+        s = np.asarray(s, float)
+        d = self.amplitude * self.wavenumber * np.cos(self.wavenumber * s)
+        return np.where(s >= 0, d, 0.0) if self.bounded else d
+
+    @property
+    def breakpoints(self) -> tuple:
+        return (0.0,) if self.bounded else ()
+
+
+@dataclass(frozen=True)
+class SampledProfile:
+    """A measured profile: ``r`` (m) at increasing positions ``s`` (m), linear between the
+    samples, zero outside them."""
+
+    s: np.ndarray
+    r: np.ndarray
+
+    def __post_init__(self):
+        s, r = np.asarray(self.s, float), np.asarray(self.r, float)
+        if s.ndim != 1 or s.shape != r.shape or s.size < 2:
+            raise InputError("a sampled profile needs two equal-length 1-D arrays s, r")
+        if not np.all(np.diff(s) > 0):
+            raise InputError("sampled profile positions s must increase strictly")
+        if not (np.isfinite(s).all() and np.isfinite(r).all()):
+            raise InputError("sampled profile holds a value that is not finite")
+        object.__setattr__(self, "s", s)
+        object.__setattr__(self, "r", r)
+
+    @classmethod
+    def from_csv(cls, path):
+        """Read a CSV with columns ``s`` (m) and ``r`` (m)."""
+        import pandas as pd
+        table = pd.read_csv(path)
+        for col in ("s", "r"):
+            if col not in table:
+                raise InputError(f"{path}: missing column {col!r} (need s, r in metres)")
+        return cls(table["s"].to_numpy(float), table["r"].to_numpy(float))
+
+    def displacement(self, s):
+        return np.interp(s, self.s, self.r, left=0.0, right=0.0)
+
+    def slope(self, s):
+        s = np.asarray(s, float)
+        grad = np.diff(self.r) / np.diff(self.s)
+        i = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, grad.size - 1)
+        return np.where((s >= self.s[0]) & (s < self.s[-1]), grad[i], 0.0)
+
+    @property
+    def breakpoints(self) -> tuple:
+        return tuple(self.s)
+
+
+class ZeroProfile:
+    """A perfect track."""
+
+    breakpoints = ()
+
+    def displacement(self, s):
+        return np.zeros_like(np.asarray(s, float))
+
+    def slope(self, s):
+        return np.zeros_like(np.asarray(s, float))
+
+
+@dataclass
+class TrackInput:
+    """Input of every contact of a model on a track at speed V (m/s).
+
+    Contact k sits at s_k(t) = V t + s0 + x_k with s0 = -(x_lead + lead_in); running tyres
+    follow the vertical profile, guide and stabilizing wheels the lateral one.
+    """
+
+    model: object
+    vertical: object
+    lateral: object
+    speed: float
+    lead_in: float = 5.0
+
+    def __post_init__(self):
+        check_number(self.speed, "speed", "positive")
+        check_number(self.lead_in, "lead_in", "nonneg")
+        contacts = self.model.elements.body_b.eq("track").to_numpy()
+        self.index = np.flatnonzero(contacts)
+        e = self.model.elements.iloc[self.index]
+        self.x = e["x"].to_numpy(float)
+        self.is_vertical = (e["input"] == "vertical").to_numpy()
+        self.k = e["k"].to_numpy(float)
+        self.c = e["c"].to_numpy(float)
+        self.B = self.model.rows[self.index].T          # 15 x n_contacts
+        self.s0 = -(self.x.max() + self.lead_in)
+
+    @property
+    def entry_times(self) -> np.ndarray:
+        """Time (s) at which each contact reaches s = 0."""
+        return -(self.s0 + self.x) / self.speed
+
+    @property
+    def t_entry(self) -> float:
+        """When the trailing contact reaches the irregular section."""
+        return float(self.entry_times.max())
+
+    def inputs(self, t):
+        """Contact displacements r and velocities r' (n_t x n_contacts) at times ``t``."""
+        s = np.asarray(t, float)[..., None] * self.speed + self.s0 + self.x
+        r = np.where(self.is_vertical, self.vertical.displacement(s), self.lateral.displacement(s))
+        rd = self.speed * np.where(self.is_vertical, self.vertical.slope(s), self.lateral.slope(s))
+        return r, rd
+
+    def force(self, t):
+        """Generalized track force F(t) (n_t x 15, N and N m): B (k r + c r')."""
+        r, rd = self.inputs(t)
+        return (r * self.k + rd * self.c) @ self.B.T
+
+    def breakpoint_times(self) -> np.ndarray:
+        """Times at which some contact crosses a profile breakpoint (the forcing jumps)."""
+        times = []
+        for profile, mask in ((self.vertical, self.is_vertical), (self.lateral, ~self.is_vertical)):
+            for sb in profile.breakpoints:
+                times.extend((sb - self.s0 - self.x[mask]) / self.speed)
+        return np.unique(np.asarray(times, float))

@@ -1,0 +1,234 @@
+"""Vehicle files: schema, safe loading and validation.
+
+A vehicle is read from YAML with ``yaml.safe_load`` (or given as a dict) and checked
+against :data:`SCHEMA`: every key present, no unknown key, every number numeric and
+finite, and signs as the physics needs them. Every error names the source, the key path
+and the offending value.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+
+class InputError(ValueError):
+    """Invalid vehicle or scenario input; the message names file, key and value."""
+
+
+# kind: "positive" (> 0), "nonneg" (>= 0), "real" (any finite number), "text".
+# Each leaf: (kind, unit, description).
+SCHEMA = {
+    "name": ("text", "", "vehicle name"),
+    "gravity": ("positive", "m/s^2", "gravitational acceleration"),
+    "car_body": {
+        "mass": ("positive", "kg", "empty car-body mass, without bogies"),
+        "roll_inertia": ("positive", "kg m^2", "roll inertia about the body's own CG"),
+        "pitch_inertia": ("positive", "kg m^2", "pitch inertia about the body's own CG"),
+        "yaw_inertia": ("positive", "kg m^2", "yaw inertia about the body's own CG"),
+        "cg_height": ("positive", "m", "empty car-body CG above the running surface"),
+    },
+    "bogie": {
+        "mass": ("positive", "kg", "bogie mass (each of two)"),
+        "roll_inertia": ("positive", "kg m^2", "bogie roll inertia"),
+        "pitch_inertia": ("positive", "kg m^2", "bogie pitch inertia"),
+        "yaw_inertia": ("positive", "kg m^2", "bogie yaw inertia"),
+        "cg_height": ("real", "m", "bogie CG above the running surface"),
+        "half_spacing": ("positive", "m", "a: car centre to bogie centre"),
+    },
+    "geometry": {
+        "axle_half_wheelbase": ("positive", "m", "b: bogie centre to axle"),
+        "running_tyre_half_track": ("nonneg", "m", "d_r: beam centreline to running tyre"),
+        "guide_wheel_half_base": ("positive", "m", "b_g: bogie centre to guide-wheel pair"),
+        "guide_wheel_height": ("real", "m", "z_g: guide-wheel contact height"),
+        "stabilizing_wheel_height": ("real", "m", "z_sw: stabilizing-wheel contact height"),
+        "air_spring_half_span": ("positive", "m", "d_s: centreline to air spring"),
+        "air_spring_height": ("real", "m", "z_as: air-spring height"),
+    },
+    "suspension": {
+        "running_tyre": {
+            "vertical_stiffness": ("nonneg", "N/m", "k_rt, per tyre"),
+            "vertical_damping": ("nonneg", "N s/m", "c_rt, per tyre"),
+        },
+        "guide_wheel": {
+            "radial_stiffness": ("nonneg", "N/m", "k_gw, per wheel"),
+            "radial_damping": ("nonneg", "N s/m", "c_gw, per wheel"),
+        },
+        "stabilizing_wheel": {
+            "radial_stiffness": ("nonneg", "N/m", "k_sw, per wheel"),
+            "radial_damping": ("nonneg", "N s/m", "c_sw, per wheel"),
+        },
+        "air_spring": {
+            "vertical_stiffness": ("nonneg", "N/m", "k_asz, per air spring"),
+            "lateral_stiffness": ("nonneg", "N/m", "k_asy, per air spring"),
+            "longitudinal_stiffness": ("nonneg", "N/m", "k_asx, per air spring"),
+            "vertical_damping": ("nonneg", "N s/m", "c_asz, per air spring"),
+            "lateral_damping": ("nonneg", "N s/m", "c_asy, per air spring"),
+        },
+    },
+    "outline": {
+        "body_length": ("positive", "m", "car-body length"),
+        "body_width": ("positive", "m", "car-body width"),
+        "body_height": ("positive", "m", "car-body height (inertia box)"),
+        "floor_height": ("positive", "m", "floor above the running surface"),
+        "running_tyre_diameter": ("positive", "m", "running-tyre diameter"),
+        "guide_wheel_diameter": ("positive", "m", "guide/stabilizing-wheel diameter"),
+        "beam_width": ("positive", "m", "track-beam width"),
+        "beam_height": ("positive", "m", "track-beam depth"),
+    },
+    "payload": {
+        "passenger_mass": ("nonneg", "kg", "mass per passenger"),
+        "height": ("positive", "m", "payload CG above the running surface"),
+        "length": ("positive", "m", "payload slab length"),
+        "width": ("positive", "m", "payload slab width"),
+    },
+    "load_cases": "load_cases",  # mapping name -> passengers (whole number >= 0)
+}
+
+_BAD_FLOAT = re.compile(r"^([-+]?)(\d[\d_]*)(?:\.(\d*))?[eE]([-+]?)(\d+)$")
+
+
+def yaml_float_hint(text: str) -> str | None:
+    """Rewrite a float PyYAML reads as a string (``1.2e6``) into one it reads (``1.2e+6``)."""
+    m = _BAD_FLOAT.match(text.strip())
+    if not m:
+        return None
+    sign, whole, frac, esign, exp = m.groups()
+    return f"{sign}{whole}.{frac or '0'}e{esign or '+'}{exp}"
+
+
+def check_number(value, where: str, kind: str = "real") -> float:
+    """Return ``value`` as a float, or raise :class:`InputError` naming ``where``."""
+    if isinstance(value, str):
+        hint = yaml_float_hint(value)
+        if hint is not None:
+            raise InputError(
+                f"{where} = '{value}' is read by YAML as a string, not a number: "
+                f"YAML needs a dot and a signed exponent, write {value} -> {hint}")
+        raise InputError(f"{where} = {value!r} is not a number")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"{where} = {value!r} is not a number")
+    value = float(value)
+    if not math.isfinite(value):
+        raise InputError(f"{where} = {value!r} is not finite")
+    if kind == "positive" and value <= 0:
+        raise InputError(f"{where} = {value!r} must be positive")
+    if kind == "nonneg" and value < 0:
+        raise InputError(f"{where} = {value!r} must not be negative")
+    return value
+
+
+def check_mapping(data, schema: dict, where: str) -> dict:
+    """Validate ``data`` against a nested ``schema``; return a clean copy."""
+    if not isinstance(data, dict):
+        raise InputError(f"{where or 'top level'} must be a mapping, got {data!r}")
+    prefix = f"{where}." if where else ""
+    unknown = sorted(set(map(str, data)) - set(schema))
+    if unknown:
+        raise InputError(f"unknown key {prefix}{unknown[0]} (allowed: {', '.join(schema)})")
+    out = {}
+    for key, rule in schema.items():
+        path = prefix + key
+        if key not in data:
+            raise InputError(f"missing key {path}")
+        value = data[key]
+        if isinstance(rule, dict):
+            out[key] = check_mapping(value, rule, path)
+        elif rule == "load_cases":
+            out[key] = _check_load_cases(value, path)
+        elif rule[0] == "text":
+            if not isinstance(value, str) or not value.strip():
+                raise InputError(f"{path} = {value!r} must be a non-empty text")
+            out[key] = value
+        else:
+            out[key] = check_number(value, path, rule[0])
+    return out
+
+
+def _check_load_cases(value, where: str) -> dict:
+    if not isinstance(value, dict) or not value:
+        raise InputError(f"{where} = {value!r} must be a non-empty mapping of name: passengers")
+    out = {}
+    for name, n in value.items():
+        number = check_number(n, f"{where}.{name}", "nonneg")
+        if number != int(number):
+            raise InputError(f"{where}.{name} = {n!r} must be a whole number of passengers")
+        out[str(name)] = int(number)
+    return out
+
+
+def read_yaml(path) -> dict:
+    """Read a YAML file with ``yaml.safe_load``; errors name the file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the file ({exc.strerror})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML: {exc}") from None
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A validated vehicle: ``data`` follows :data:`SCHEMA`; ``source`` names its origin."""
+
+    data: dict
+    source: str = "<dict>"
+
+    @property
+    def name(self) -> str:
+        return self.data["name"]
+
+    def __getitem__(self, key):
+        return self.data[key]
+
+    def with_changes(self, changes: dict) -> "Vehicle":
+        """A new validated vehicle with dotted keys replaced, e.g.
+        ``{"suspension.air_spring.vertical_stiffness": 3e5}``."""
+        data = copy.deepcopy(self.data)
+        for dotted, value in changes.items():
+            node = data
+            *parents, leaf = dotted.split(".")
+            for key in parents:
+                if not isinstance(node.get(key), dict):
+                    raise InputError(f"{self.source}: unknown key {dotted}")
+                node = node[key]
+            if leaf not in node:
+                raise InputError(f"{self.source}: unknown key {dotted}")
+            node[leaf] = value
+        return validate_vehicle(data, source=f"{self.source} (modified)")
+
+
+def validate_vehicle(data, source: str = "<dict>") -> Vehicle:
+    """Validate a vehicle given as a dict; errors start with ``source``."""
+    try:
+        return Vehicle(check_mapping(data, SCHEMA, ""), source)
+    except InputError as exc:
+        raise InputError(f"{source}: {exc}") from None
+
+
+def load_vehicle(path) -> Vehicle:
+    """Read and validate a vehicle YAML file (paths relative to the working directory)."""
+    if isinstance(path, Vehicle):
+        return path
+    if isinstance(path, dict):
+        return validate_vehicle(path)
+    return validate_vehicle(read_yaml(path), source=str(path))
+
+
+def schema_rows(schema=SCHEMA, prefix=""):
+    """Yield ``(dotted key, kind, unit, description)`` for every leaf of the schema."""
+    for key, rule in schema.items():
+        path = prefix + key
+        if isinstance(rule, dict):
+            yield from schema_rows(rule, path + ".")
+        elif rule == "load_cases":
+            yield path, "load_cases", "passengers", "load cases"
+        else:
+            yield (path, *rule)
