@@ -38,15 +38,22 @@ class Scenario:
                 "lateral": self.speed / self.lateral.wavelength}
 
 
-def _profile(data, where: str) -> SineProfile:
+def _check_keys(data, keys, where: str) -> dict:
+    """``data`` must be a mapping holding exactly ``keys``."""
+    prefix = f"{where}." if where else ""
     if not isinstance(data, dict):
-        raise InputError(f"{where} must be a mapping with amplitude and wavelength")
-    unknown = sorted(set(data) - {"amplitude", "wavelength"})
-    if unknown:
-        raise InputError(f"unknown key {where}.{unknown[0]}")
-    for key in ("amplitude", "wavelength"):
+        raise InputError(f"{where or 'top level'} must be a mapping with {', '.join(keys)}")
+    for key in keys:
         if key not in data:
-            raise InputError(f"missing key {where}.{key}")
+            raise InputError(f"missing key {prefix}{key}")
+    unknown = sorted(set(map(str, data)) - set(keys))
+    if unknown:
+        raise InputError(f"unknown key {prefix}{unknown[0]}")
+    return data
+
+
+def _profile(data, where: str) -> SineProfile:
+    _check_keys(data, ("amplitude", "wavelength"), where)
     return SineProfile(check_number(data["amplitude"], f"{where}.amplitude", "nonneg"),
                        check_number(data["wavelength"], f"{where}.wavelength", "positive"))
 
@@ -54,23 +61,8 @@ def _profile(data, where: str) -> SineProfile:
 def parse_scenarios(data, source: str = "<dict>") -> dict:
     """Validate a scenarios mapping; return ``{name: Scenario}``."""
     try:
-        if not isinstance(data, dict):
-            raise InputError("top level must be a mapping with simulation and scenarios")
-        for key in ("simulation", "scenarios"):
-            if key not in data:
-                raise InputError(f"missing key {key}")
-        unknown = sorted(set(data) - {"simulation", "scenarios"})
-        if unknown:
-            raise InputError(f"unknown key {unknown[0]}")
-        sim = data["simulation"]
-        if not isinstance(sim, dict):
-            raise InputError("simulation must be a mapping")
-        for key in SIMULATION_KEYS:
-            if key not in sim:
-                raise InputError(f"missing key simulation.{key}")
-        unknown = sorted(set(sim) - set(SIMULATION_KEYS))
-        if unknown:
-            raise InputError(f"unknown key simulation.{unknown[0]}")
+        _check_keys(data, ("simulation", "scenarios"), "")
+        sim = _check_keys(data["simulation"], SIMULATION_KEYS, "simulation")
         defaults = {"duration": check_number(sim["duration"], "simulation.duration", "positive"),
                     "time_step": check_number(sim["time_step"], "simulation.time_step", "positive"),
                     "lead_in": check_number(sim["lead_in"], "simulation.lead_in", "nonneg")}
@@ -79,14 +71,7 @@ def parse_scenarios(data, source: str = "<dict>") -> dict:
         out = {}
         for name, sc in data["scenarios"].items():
             where = f"scenarios.{name}"
-            if not isinstance(sc, dict):
-                raise InputError(f"{where} must be a mapping")
-            for key in SCENARIO_KEYS:
-                if key not in sc:
-                    raise InputError(f"missing key {where}.{key}")
-            unknown = sorted(set(sc) - set(SCENARIO_KEYS))
-            if unknown:
-                raise InputError(f"unknown key {where}.{unknown[0]}")
+            _check_keys(sc, SCENARIO_KEYS, where)
             out[str(name)] = Scenario(
                 name=str(name), title=str(sc["title"]), track=str(sc["track"]),
                 load_case=str(sc["load_case"]),
