@@ -22,15 +22,20 @@ test-package:
 test-book:                  ## re-execute every chapter and compare with its stored outputs
 	$(PYTHON) -m pytest --nbval book/
 
-_static/mathjax/tex-chtml.js: node_modules/mathjax/es5/tex-chtml.js
-	mkdir -p _static/mathjax/output/chtml/fonts
-	cp node_modules/mathjax/es5/tex-chtml.js _static/mathjax/
-	cp -r node_modules/mathjax/es5/output/chtml/fonts/woff-v2 _static/mathjax/output/chtml/fonts/
+# MathJax 3 served with the book (not from a CDN): the TeX-to-CHTML component, its fonts and
+# the extensions it loads on demand. Kept out of _static/, whose scripts Jupyter Book adds to
+# every page.
+_assets/mathjax/tex-chtml.js: node_modules/mathjax/es5/tex-chtml.js
+	rm -rf _assets/mathjax && mkdir -p _assets/mathjax/output
+	cp node_modules/mathjax/es5/tex-chtml.js _assets/mathjax/
+	cp -r node_modules/mathjax/es5/input node_modules/mathjax/es5/a11y node_modules/mathjax/es5/ui \
+	      node_modules/mathjax/es5/sre _assets/mathjax/
+	cp -r node_modules/mathjax/es5/output/chtml _assets/mathjax/output/
 
 node_modules/mathjax/es5/tex-chtml.js:
 	npm install --no-audit --no-fund
 
-book: _static/mathjax/tex-chtml.js   ## HTML into _build/html
+book: _assets/mathjax/tex-chtml.js   ## HTML into _build/html
 	jupyter-book build --all -W -n --keep-going .
 
 pdf:                        ## PDF into _build/latex/
@@ -43,4 +48,4 @@ bench:
 	$(PYTHON) benchmarks/run.py
 
 clean:
-	rm -rf _build _static/mathjax
+	rm -rf _build _assets

@@ -45,6 +45,16 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .report import build_report
+
+    pdf = True if args.pdf else (False if args.no_pdf else None)
+    index = build_report(args.vehicle, args.out, args.scenarios, pdf=pdf,
+                         progress=None if args.quiet else lambda ch: print(f"running {ch}", file=sys.stderr))
+    print(f"report for {args.vehicle}: {index}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m monorail_model",
@@ -64,6 +74,19 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--duration", type=float, help="duration in s (default: the scenarios file's)")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
     sim.set_defaults(func=cmd_simulate)
+
+    rep = sub.add_parser(
+        "report", help="run every chapter of the book for a vehicle and build its HTML (and PDF)",
+        description="Execute every chapter for the given vehicle (and scenarios) in OUT/source and "
+                    "build the book into OUT/_build/html, and OUT/_build/latex when XeLaTeX is "
+                    "installed. The committed notebooks are not changed.")
+    rep.add_argument("--vehicle", required=True, help="vehicle file (YAML)")
+    rep.add_argument("--out", required=True, help="output folder")
+    rep.add_argument("--scenarios", default=DEFAULT_SCENARIOS, help=f"scenarios file (default {DEFAULT_SCENARIOS})")
+    rep.add_argument("--pdf", action="store_true", help="build the PDF too (needs XeLaTeX)")
+    rep.add_argument("--no-pdf", action="store_true", help="HTML only")
+    rep.add_argument("--quiet", action="store_true", help="do not list the chapters as they run")
+    rep.set_defaults(func=cmd_report)
     return parser
 
 

@@ -45,6 +45,9 @@ class Derivation:
     T: sp.Expr
     V: sp.Expr
     D: sp.Expr
+    T_bodies: dict     # body -> its kinetic energy (exact)
+    V_elements: list   # per element: its spring energy (exact)
+    D_elements: list   # per element: its dissipation function (exact)
     M: sp.Matrix
     C: sp.Matrix
     K: sp.Matrix
@@ -178,8 +181,11 @@ def _derive(layout: tuple) -> Derivation:
     rhs = Kr * sp.Matrix(r) + Cr * sp.Matrix(rd)
     equations = [sp.Eq(lhs[i], rhs[i]) for i in range(15)]
     return Derivation(q=q, r=r, body_symbols=body_symbols, element_symbols=element_symbols,
-                      g=g, layout=layout, T=T, V=V, D=D, M=M, C=C, K=K, Kr=Kr, Cr=Cr,
-                      equations=equations)
+                      g=g, layout=layout, T=T, V=V, D=D,
+                      T_bodies={b.name: b.kinetic_energy(N) for b in bodies},
+                      V_elements=[v for _, v, _ in element_energy],
+                      D_elements=[d for _, _, d in element_energy],
+                      M=M, C=C, K=K, Kr=Kr, Cr=Cr, equations=equations)
 
 
 class _Plain:
@@ -234,3 +240,133 @@ def model_matrices(model) -> dict:
 
 __all__ = ["Derivation", "derive", "numeric_matrices", "model_matrices", "parameter_values",
            "MOTIONS"]
+
+
+def compact_symbols(derivation: Derivation, elements) -> tuple[dict, dict]:
+    """Substitution from the per-element and per-body symbols to the vehicle file's shared
+    symbols (k_rt, a, b, d_r, ...), for a symmetric vehicle, to print the equations compactly.
+
+    Returns ``(subs, shared)`` where ``shared`` maps each shared symbol to its schema key."""
+    S = {n: sp.Symbol(n, real=True) for n in (
+        "a b b_g d_r d_s d_w z_g z_sw z_as h_c h_b m_c m_b I_xc I_yc I_zc I_xb I_yb I_zb "
+        "k_rt c_rt k_gw c_gw k_sw c_sw k_asz c_asz k_asy c_asy k_asx").split()}
+    shared = {"a": "bogie.half_spacing", "b": "geometry.axle_half_wheelbase",
+              "b_g": "geometry.guide_wheel_half_base", "d_r": "geometry.running_tyre_half_track",
+              "d_s": "geometry.air_spring_half_span", "z_g": "geometry.guide_wheel_height",
+              "z_sw": "geometry.stabilizing_wheel_height", "z_as": "geometry.air_spring_height",
+              "h_c": "loaded car-body CG height", "h_b": "bogie.cg_height"}
+    subs = {}
+    for name, (m, Ix, Iy, Iz, X, Z) in derivation.body_symbols.items():
+        car = name == "car"
+        subs.update({m: S["m_c" if car else "m_b"], Ix: S["I_xc" if car else "I_xb"],
+                     Iy: S["I_yc" if car else "I_yb"], Iz: S["I_zc" if car else "I_zb"],
+                     X: 0 if car else (S["a"] if name == "front" else -S["a"]),
+                     Z: S["h_c" if car else "h_b"]})
+    for (k, c, x, y, z), e in zip(derivation.element_symbols, elements.itertuples()):
+        bogie, typ = e.name.split(".")[:2]
+        xb = S["a"] if bogie == "front" else -S["a"]
+        side = 1 if e.name.endswith(".L") else -1
+        fore = 1 if ".fore." in e.name else -1
+        if e.type == "running_tyre":
+            vals = (S["k_rt"], S["c_rt"], xb + fore * S["b"], side * S["d_r"], 0)
+        elif e.type == "guide_wheel":
+            vals = (S["k_gw"], S["c_gw"], xb + fore * S["b_g"], side * S["d_w"], S["z_g"])
+        elif e.type == "stabilizing_wheel":
+            vals = (S["k_sw"], S["c_sw"], xb, side * S["d_w"], S["z_sw"])
+        else:
+            axis = e.axis
+            vals = (S[f"k_as{axis}"], S[f"c_as{axis}"] if axis != "x" else 0, xb,
+                    side * S["d_s"], S["z_as"])
+        subs.update(dict(zip((k, c, x, y, z), vals)))
+    return subs, shared
+
+
+_PRETTY = {"y": "y", "z": "z", "roll": "phi", "pitch": "theta", "yaw": "psi"}
+
+
+def pretty_coordinates(derivation: Derivation) -> dict:
+    """Map the 15 coordinates and the track inputs to short printed names:
+    y_c, z_c, phi_c, theta_c, psi_c for the car body, subscripts f and r for the bogies."""
+    t = dynamicsymbols._t
+    out = {}
+    for qi, name in zip(derivation.q, DOF_NAMES):
+        body, motion = name.split("_")
+        out[qi] = dynamicsymbols(f"{_PRETTY[motion]}_{body[0]}")
+    return out
+
+
+def latex_equations(derivation: Derivation, elements, compact: bool = True) -> list:
+    """The 15 linear equations of motion as LaTeX (time derivatives as dots), with the
+    shared symbols of :func:`compact_symbols` when ``compact``."""
+    from sympy.physics.vector import vlatex
+    names = pretty_coordinates(derivation)
+    subs = compact_symbols(derivation, elements)[0] if compact else {}
+    t = dynamicsymbols._t
+    out = []
+    for eq in derivation.equations:
+        lhs = sp.expand(eq.lhs.xreplace(subs))
+        rhs = sp.expand(eq.rhs.xreplace(subs))
+        states = [f.diff(t, n) for n in (2, 1) for f in derivation.q] + list(derivation.q)
+        lhs = sp.collect(lhs, states, sp.factor)
+        rhs = sp.collect(rhs, [r.diff(t) for r in derivation.r] + list(derivation.r), sp.factor)
+        out.append(f"{vlatex(lhs.xreplace(_deriv_map(names, t)))} = "
+                   f"{vlatex(rhs)}")
+    return out
+
+
+def _deriv_map(names: dict, t) -> dict:
+    m = {}
+    for old, new in names.items():
+        m[old.diff(t, 2)] = new.diff(t, 2)
+        m[old.diff(t)] = new.diff(t)
+        m[old] = new
+    return m
+
+
+def rigid_body_kinetic_energy(body: str, elements, names: dict | None = None):
+    """The exact kinetic energy of one body, with the short coordinate names."""
+    d = derive(elements)
+    return d.T_bodies[body].xreplace(_deriv_map(names or pretty_coordinates(d), dynamicsymbols._t))
+
+
+def element_energies(index: int, elements, names: dict | None = None):
+    """The exact spring energy and dissipation function of element ``index``."""
+    d = derive(elements)
+    m = _deriv_map(names or pretty_coordinates(d), dynamicsymbols._t)
+    return d.V_elements[index].xreplace(m), d.D_elements[index].xreplace(m)
+
+
+def wrap_latex(equation: str, width: int = 95) -> str:
+    """Break a long ``lhs = rhs`` LaTeX equation at top-level + and - into an aligned block."""
+    lhs, rhs = equation.split(" = ", 1)
+    lines, current = [], ""
+    for side, terms in (("", _terms(lhs)), ("= ", _terms(rhs))):
+        if side:
+            lines.append(current)
+            current = "= "
+        for term in terms:
+            if len(current) + len(term) > width and current.strip() not in ("", "="):
+                lines.append(current)
+                current = ""
+            current += term
+    lines.append(current)
+    return "\\begin{aligned}\n" + " \\\\\n".join("&" + l.strip() for l in lines if l.strip()) + "\n\\end{aligned}"
+
+
+def _terms(latex: str) -> list:
+    """Split at the top-level ' + ' and ' - ' (outside braces and parentheses), keeping signs."""
+    terms, depth, start = [], 0, 0
+    i = 0
+    while i < len(latex):
+        ch = latex[i]
+        if ch in "{([":
+            depth += 1
+        elif ch in "})]":
+            depth -= 1
+        elif depth == 0 and latex.startswith((" + ", " - "), i) and i > 0:
+            terms.append(latex[start:i])
+            start = i
+            i += 2
+        i += 1
+    terms.append(latex[start:])
+    return [t if t.startswith(" ") else " " + t for t in terms]

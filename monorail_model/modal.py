@@ -81,9 +81,13 @@ def label_mode(energy: np.ndarray, shape: np.ndarray) -> str:
 
 
 def _dominant(E: np.ndarray) -> tuple:
-    """Motions holding at least 20 % of a body's energy, in MOTIONS order (sway before roll)."""
+    """Motions holding at least 20 % of a body's energy, in MOTIONS order; sway and roll,
+    which the springs' heights couple, are named together when each holds 5 %."""
     share = E / E.sum()
     picked = tuple(m for m, s in zip(MOTIONS, share) if s >= 0.2)
+    y, roll = share[0], share[2]
+    if ("y" in picked or "roll" in picked) and min(y, roll) >= 0.05:
+        picked = tuple(m for m in MOTIONS if m in picked or m in ("y", "roll"))
     return picked or (MOTIONS[int(np.argmax(share))],)
 
 

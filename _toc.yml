@@ -1,0 +1,18 @@
+# Table of contents: an unnumbered introduction, the numbered chapters, the back matter.
+format: jb-book
+root: book/00_introduction
+parts:
+  - caption: The thesis rebuilt
+    numbered: true
+    chapters:
+      - file: book/01_monorails
+      - file: book/02_parameters
+      - file: book/03_lagrange
+      - file: book/04_matrices
+      - file: book/05_static_eigen
+      - file: book/06_simulation
+      - file: book/07_fft
+      - file: book/08_conclusions
+  - caption: Back matter
+    chapters:
+      - file: book/references

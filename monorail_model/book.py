@@ -1,0 +1,158 @@
+"""Helpers for the book's chapters: paths, tables that reach HTML and PDF, glued numbers,
+provenance, and the published reference numbers the chapters assert."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from .vehicle import SCHEMA, Vehicle, load_vehicle, read_yaml, schema_rows
+
+PUBLISHED = "data/reference_results.yaml"
+REFERENCE = "data/vehicles/reference.yaml"
+
+
+def repo_root(start: Path | None = None) -> Path:
+    """The repository root: the first folder upwards holding ``monorail_model/`` and ``data/``."""
+    here = Path.cwd() if start is None else Path(start)
+    for folder in (here, *here.resolve().parents):
+        if (folder / "monorail_model").is_dir() and (folder / "data").is_dir():
+            return folder
+    return Path(__file__).resolve().parents[1]
+
+
+def resolve(path) -> Path:
+    """A path relative to the repository root (absolute paths are kept)."""
+    path = Path(path)
+    return path if path.is_absolute() else repo_root() / path
+
+
+def is_reference(vehicle: Vehicle) -> bool:
+    """True when ``vehicle`` holds exactly the reference vehicle's values."""
+    return vehicle.data == load_vehicle(resolve(REFERENCE)).data
+
+
+def fmt(value, sig: int = 4) -> str:
+    """A number to ``sig`` significant figures, without trailing noise."""
+    if isinstance(value, str):
+        return value
+    if value == 0 or not math.isfinite(value):
+        return f"{value:g}"
+    return f"{value:.{sig}g}" if 1e-4 <= abs(value) < 1e6 else f"{value:.{sig - 1}e}"
+
+
+class Table:
+    """A table for the book: shown as a MyST table (Markdown, so it reaches the PDF as a real
+    table, with its caption and label) and as HTML in a live notebook."""
+
+    def __init__(self, df: pd.DataFrame, caption: str, name: str, sig: int = 4, index: bool = True,
+                 zero_tol: float = 1e-9):
+        self.df, self.caption, self.name, self.sig, self.index = df, caption, name, sig, index
+        self.zero_tol = zero_tol
+
+    def _cells(self):
+        """Header and formatted cells; a number below ``zero_tol`` times the largest in the
+        table is round-off of an exact zero and printed as 0."""
+        df = self.df.reset_index() if self.index else self.df
+        numbers = df.select_dtypes("number").to_numpy(float)
+        scale = np.nanmax(np.abs(numbers)) if numbers.size else 0.0
+        def cell(v):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (float, np.floating, int, np.integer)):
+                return str(v)
+            return "0" if abs(v) < self.zero_tol * scale else fmt(v, self.sig)
+        body = [[cell(v) for v in row] for row in df.itertuples(index=False)]
+        return [str(c) for c in df.columns], body
+
+    def _repr_markdown_(self):
+        head, body = self._cells()
+        esc = [h.replace("|", "\\|") for h in head]
+        lines = ["| " + " | ".join(esc) + " |", "|" + "---|" * len(head)]
+        lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
+        return f":::{{table}} {self.caption}\n:name: {self.name}\n\n" + "\n".join(lines) + "\n:::\n"
+
+    def __repr__(self):
+        head, body = self._cells()
+        return f"{self.caption}\n" + pd.DataFrame(body, columns=head).to_string(index=False)
+
+
+def glue_number(name: str, value, sig: int = 4):
+    """Glue a number for the prose, rounded to ``sig`` significant figures (stable outputs)."""
+    from myst_nb import glue
+    value = float(value)
+    rounded = float(f"{value:.{sig}g}") if value != 0 and math.isfinite(value) else value
+    glue(name, rounded, display=False)
+    return rounded
+
+
+def provenance_table(vehicle: Vehicle, provenance_file=None) -> pd.DataFrame:
+    """Every parameter of the vehicle with unit, meaning, value, status and rationale."""
+    prov = read_yaml(resolve(provenance_file or "data/vehicles/reference.provenance.yaml"))["groups"]
+    reference = is_reference(vehicle)
+    rows = []
+    for key, kind, unit, meaning in schema_rows(SCHEMA):
+        value = vehicle.data
+        for part in key.split("."):
+            value = value[part]
+        match = max((p for p in prov if key == p or key.startswith(p + ".")), key=len, default=None)
+        status, why = (prov[match]["status"], prov[match]["rationale"]) if match else ("", "")
+        if not reference:
+            status, why = "user vehicle", f"from {vehicle.source}"
+        if isinstance(value, dict):
+            value = ", ".join(f"{k}: {v}" for k, v in value.items())
+        rows.append({"parameter": key, "meaning": meaning, "value": value, "unit": unit,
+                     "status": status, "rationale": why})
+    return pd.DataFrame(rows)
+
+
+def published() -> dict:
+    """The reference vehicle's published numbers (``data/reference_results.yaml``)."""
+    return yaml.safe_load(resolve(PUBLISHED).read_text())
+
+
+def check_published(key: str, value, rtol: float = 1e-8, atol: float = 0.0):
+    """Assert that a computed reference-vehicle number equals its published value."""
+    table = published()
+    node = table
+    for part in key.split("."):
+        node = node[part]
+    np.testing.assert_allclose(np.asarray(value, float), np.asarray(node, float), rtol=rtol,
+                               atol=atol, err_msg=f"published number {key} changed: "
+                               f"rerun scripts/refresh_notebooks.py --published if intended")
+
+
+def compute_published(vehicle_file=REFERENCE, scenario_file="data/scenarios.yaml") -> dict:
+    """The numbers the chapters publish for the reference vehicle (to 10 significant figures)."""
+    from .modal import modal_analysis
+    from .model import build_model
+    from .scenarios import load_scenarios
+    from .simulate import simulate_scenario
+    from .static import static_response
+    from .summary import dof_table, tyre_table
+
+    def r10(x):
+        return [float(f"{v:.10g}") for v in np.atleast_1d(x)]
+
+    vehicle = load_vehicle(resolve(vehicle_file))
+    out = {"modal": {}, "static": {}, "scenarios": {}}
+    for lc in vehicle["load_cases"]:
+        model = build_model(vehicle, lc)
+        modes = modal_analysis(model)
+        out["modal"][lc] = {"frequencies_hz": r10(modes.frequencies_hz),
+                            "damping_ratios": r10(modes.damping_ratios),
+                            "dt_crit": r10(modes.dt_crit)[0]}
+        res = static_response(model)
+        out["static"][lc] = {"tyre_load_kN": r10(res.forces.force.iloc[0] / 1e3)[0],
+                             "car_z_mm": r10(1e3 * res.displacement[1])[0]}
+    lateral = static_response(build_model(vehicle, "AW2"), lateral_force=10e3)
+    out["static"]["AW2_lateral_10kN_forces_kN"] = r10(lateral.forces.force.to_numpy() / 1e3)
+    for name, sc in load_scenarios(resolve(scenario_file)).items():
+        result = simulate_scenario(vehicle, sc)
+        dofs = dof_table(result)
+        out["scenarios"][name] = {
+            "peak_displacement": r10(dofs["peak displacement"].to_numpy()),
+            "rms_acceleration": r10(dofs["RMS acceleration [unit/s^2]"].to_numpy()),
+            "max_tyre_ratio": r10(tyre_table(result)["ratio"].max())[0]}
+    return out
