@@ -135,13 +135,23 @@ def contact_forces(model: Model, track: TrackInput, t, x, v) -> np.ndarray:
 
 
 def simulate(model: Model, track: TrackInput, duration: float, dt: float, x0=None, v0=None,
-             callback=None, scenario: Scenario | None = None) -> SimulationResult:
-    """Central-difference response of ``model`` on ``track`` from t = 0 to ``duration``."""
+             callback=None, scenario: Scenario | None = None, method: str = "auto") -> SimulationResult:
+    """Central-difference response of ``model`` on ``track`` from t = 0 to ``duration``.
+
+    ``method``: "numba" (compiled kernel), "numpy" (the reference loop, which also reports
+    progress to ``callback``), or "auto" (numba unless a callback is given)."""
     dt = check_time_step(model, dt)
     duration = check_number(duration, "duration", "positive")
+    if method not in ("auto", "numba", "numpy"):
+        raise InputError(f"unknown method {method!r} (auto, numba or numpy)")
     n = int(round(duration / dt)) + 1
     t = np.arange(n) * dt
-    x, v, a = central_difference(model.M, model.C, model.K, track.force(t), dt, x0, v0, callback)
+    F = track.force(t)
+    if method == "numpy" or (method == "auto" and callback is not None):
+        x, v, a = central_difference(model.M, model.C, model.K, F, dt, x0, v0, callback)
+    else:
+        from .fast import central_difference_fast
+        x, v, a = central_difference_fast(model.M, model.C, model.K, F, dt, x0, v0)
     static = static_response(model).forces.force.to_numpy()
     e = model.elements.iloc[track.index]
     return SimulationResult(t=t, x=x, v=v, a=a, contact_force=contact_forces(model, track, t, x, v),
@@ -155,7 +165,7 @@ def scenario_track(model: Model, scenario: Scenario) -> TrackInput:
 
 
 def simulate_scenario(vehicle, scenario, dt=None, duration=None, scenarios="data/scenarios.yaml",
-                      callback=None) -> SimulationResult:
+                      callback=None, method: str = "auto") -> SimulationResult:
     """Run a scenario (a :class:`Scenario` or its name in ``scenarios``) for ``vehicle``
     (a :class:`Vehicle`, dict or path); ``dt`` and ``duration`` default to the file's."""
     vehicle = load_vehicle(vehicle)
@@ -169,7 +179,7 @@ def simulate_scenario(vehicle, scenario, dt=None, duration=None, scenarios="data
         raise InputError(f"scenario {scenario.name}: duration {duration:g} s ends before the "
                          f"trailing contact enters the irregular section at t = {track.t_entry:.3f} s")
     return simulate(model, track, duration, scenario.time_step if dt is None else dt,
-                    callback=callback, scenario=scenario)
+                    callback=callback, scenario=scenario, method=method)
 
 
 def integrate_ivp(model: Model, track: TrackInput, t, x0=None, v0=None, rtol=1e-10, atol=1e-12,
