@@ -44,7 +44,7 @@ pdf:                        ## PDF into _build/latex/
 refresh:                    ## re-execute the chapters in place after an intended change
 	$(PYTHON) scripts/refresh_notebooks.py
 
-bench:
+bench:                      ## speed and memory against baselines (not part of the tests)
 	$(PYTHON) benchmarks/run.py
 
 clean:

@@ -15,4 +15,5 @@ parts:
       - file: book/08_conclusions
   - caption: Back matter
     chapters:
+      - file: book/09_performance
       - file: book/references

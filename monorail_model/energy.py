@@ -12,7 +12,7 @@ def energy_balance(result) -> pd.DataFrame:
     ``kinetic``, ``elastic`` and ``residual`` = work - dissipated - (kinetic + elastic
     gained since t = 0). Power in: sum_k -(k delta + c delta') r'_k; dissipation: c delta'^2."""
     track, model = result.track, result.model
-    r, rd = track.inputs(result.t)
+    r, rd = result.r, result.rd
     delta = result.x @ track.B - r
     ddelta = result.v @ track.B - rd
     internal = (model.elements.body_b != "track").to_numpy()

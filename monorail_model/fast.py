@@ -17,44 +17,63 @@ from numba import njit, prange
 
 from .model import DOF_NAMES
 from .simulate import check_time_step, propagation_matrices
+from .track import TrackInput
 from .vehicle import InputError
 
 
-@njit(cache=True)
-def _recursion(A, HF, X):
-    """X[0] = x_{-1}, X[1] = x_0 given; fills X[2:] (X has n + 2 rows)."""
-    n2, nd = X.shape
-    for i in range(1, n2 - 1):
+@njit(cache=True, fastmath=True)
+def _recursion(A, G1, U1, G2, U2, X, V, Acc, dt):
+    """X[0] = x_{-1}, X[1] = x_0 given; for i = 1..n: X[i+1] = A [X[i-1]; X[i]] + G1 U1[i-1]
+    + G2 U2[i-1] (the last input held for the extra step), and the centred V, Acc at x_{i-1}."""
+    n = U1.shape[0]
+    nd = X.shape[1]
+    half, inv2 = 0.5 / dt, 1.0 / (dt * dt)
+    for i in range(1, n + 1):
+        k = min(i - 1, n - 1)
         for r in range(nd):
-            acc = HF[i - 1, r]
+            acc = 0.0
+            for c in range(U1.shape[1]):
+                acc += G1[r, c] * U1[k, c]
+            for c in range(U2.shape[1]):
+                acc += G2[r, c] * U2[k, c]
             for c in range(nd):
                 acc += A[r, c] * X[i - 1, c] + A[r, nd + c] * X[i, c]
             X[i + 1, r] = acc
+            V[i - 1, r] = (acc - X[i - 1, r]) * half
+            Acc[i - 1, r] = (acc - 2.0 * X[i, r] + X[i - 1, r]) * inv2
+
+
+def central_difference_inputs(M, C, K, G1, U1, G2, U2, dt, x0=None, v0=None):
+    """Central difference with the force F_n = G1 U1[n] + G2 U2[n] (G: 15 x m, U: n x m),
+    formed inside the compiled loop; returns x, v, a (n x 15) as
+    :func:`~monorail_model.simulate.central_difference` does for that F."""
+    U1, U2 = np.ascontiguousarray(U1, float), np.ascontiguousarray(U2, float)
+    n, nd = U1.shape[0], M.shape[0]
+    x0 = np.zeros(nd) if x0 is None else np.asarray(x0, float)
+    v0 = np.zeros(nd) if v0 is None else np.asarray(v0, float)
+    F0 = G1 @ U1[0] + G2 @ U2[0]
+    a0 = np.linalg.solve(M, F0 - C @ v0 - K @ x0)
+    A, H = propagation_matrices(M, C, K, dt)
+    X = np.empty((n + 2, nd))
+    X[0] = x0 - dt * v0 + dt**2 / 2 * a0
+    X[1] = x0
+    V, Acc = np.empty((n, nd)), np.empty((n, nd))
+    _recursion(np.ascontiguousarray(A), np.ascontiguousarray(H @ G1), U1,
+               np.ascontiguousarray(H @ G2), U2, X, V, Acc, dt)
+    return X[1:n + 1], V, Acc
 
 
 def central_difference_fast(M, C, K, F, dt, x0=None, v0=None):
     """Same interface and result as :func:`~monorail_model.simulate.central_difference`."""
-    F = np.ascontiguousarray(F, float)
-    n, nd = F.shape
-    x0 = np.zeros(nd) if x0 is None else np.asarray(x0, float)
-    v0 = np.zeros(nd) if v0 is None else np.asarray(v0, float)
-    a0 = np.linalg.solve(M, F[0] - C @ v0 - K @ x0)
-    A, H = propagation_matrices(M, C, K, dt)
-    HF = np.empty((n + 1, nd))
-    np.dot(F, H.T, out=HF[:n])
-    HF[n] = HF[n - 1]
-    X = np.empty((n + 2, nd))
-    X[0] = x0 - dt * v0 + dt**2 / 2 * a0
-    X[1] = x0
-    _recursion(np.ascontiguousarray(A), HF, X)
-    x = X[1:n + 1]
-    return x, (X[2:] - X[:n]) / (2 * dt), (X[2:] - 2 * x + X[:n]) / dt**2
+    F = np.asarray(F, float)
+    return central_difference_inputs(M, C, K, np.eye(F.shape[1]), F, np.zeros((F.shape[1], 1)),
+                                     np.zeros((F.shape[0], 1)), dt, x0, v0)
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, fastmath=True)
 def _batch(A, Gk, Gc, R, RD, x_start, keep_from, decimate, record, peak_x, ms_x, peak_a, ms_a, hist, dt):
-    """A (N,15,30); Gk, Gc (N,15,nc) = H B diag(k), H B diag(c); R, RD (n, nc) shared
-    inputs; x_start (N,2,15) = [x_{-1}, x_0]. Statistics over steps
+    """A (N,15,30); Gk, Gc (N,15,g) = H B_k, H B_c per input group; R, RD (n, g) shared
+    group inputs; x_start (N,2,15) = [x_{-1}, x_0]. Statistics over steps
     >= keep_from; hist (N, n_rec, len(record)) every ``decimate`` steps."""
     N = A.shape[0]
     nd = A.shape[1]
@@ -131,12 +150,12 @@ def simulate_batch(models, track, duration: float, dt: float, t_from: float | No
         raise InputError("simulate_batch needs at least one model")
     n = int(round(duration / dt)) + 1
     t = np.arange(n) * dt
-    R, RD = track.inputs(t)
+    R, RD = track.group_inputs(t)
     index = track.index
     names = list(track.model.elements.name.iloc[index])
     N = len(models)
     A = np.empty((N, 15, 30))
-    Gk = np.empty((N, 15, index.size))
+    Gk = np.empty((N, 15, R.shape[1]))
     Gc = np.empty_like(Gk)
     start = np.zeros((N, 2, 15))
     for j, m in enumerate(models):
@@ -144,12 +163,11 @@ def simulate_batch(models, track, duration: float, dt: float, t_from: float | No
             raise InputError(f"variant {j} has another contact layout than the track's model")
         check_time_step(m, dt)
         Aj, H = propagation_matrices(m.M, m.C, m.K, dt)
-        B = m.rows[index].T
-        e = m.elements.iloc[index]
+        variant = TrackInput(m, track.vertical, track.lateral, track.speed, track.lead_in)
         A[j] = Aj
-        Gk[j] = H @ (B * e["k"].to_numpy())
-        Gc[j] = H @ (B * e["c"].to_numpy())
-        F0 = B @ (e["k"].to_numpy() * R[0] + e["c"].to_numpy() * RD[0])
+        Gk[j] = H @ variant.Bk
+        Gc[j] = H @ variant.Bc
+        F0 = variant.Bk @ R[0] + variant.Bc @ RD[0]
         start[j, 0] = dt**2 / 2 * np.linalg.solve(m.M, F0)      # x_{-1} from rest
     t_from = track.t_entry if t_from is None else t_from
     keep_from = int(np.ceil(t_from / dt - 1e-9))

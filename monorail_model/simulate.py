@@ -10,6 +10,7 @@ into preallocated storage. Stable only for dt < dt_crit = 2 / omega_max.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,24 +82,50 @@ def central_difference(M, C, K, F, dt, x0=None, v0=None, callback=None):
 
 @dataclass
 class SimulationResult:
-    """Time histories: ``t`` (s); ``x``, ``v``, ``a`` (n x 15, SI, DOF order);
+    """Time histories: ``t`` (s); ``x``, ``v``, ``a`` (n x 15, SI, DOF order); the track
+    inputs ``group_r``, ``group_rd`` per group of contacts at one position (``r``, ``rd`` at
+    every contact, n x contacts, m and m/s); ``t_entry`` (s) when the
+    trailing contact reaches the irregular section. Derived on first use:
     ``contact_force`` (n x contacts, N, dynamic part, compression positive) with
-    ``contact_names``; ``static_force`` per contact (N); ``t_entry`` (s) when the trailing
-    contact reaches the irregular section."""
+    ``contact_names`` and ``contact_types``, and ``static_force`` per contact (N)."""
 
     t: np.ndarray
     x: np.ndarray
     v: np.ndarray
     a: np.ndarray
-    contact_force: np.ndarray
-    contact_names: list
-    contact_types: list
-    static_force: np.ndarray
+    group_r: np.ndarray
+    group_rd: np.ndarray
     t_entry: float
     dt: float
     model: Model
     track: TrackInput
     scenario: Scenario | None = None
+
+    @property
+    def r(self) -> np.ndarray:
+        """Track displacement input at every contact (n x contacts, m)."""
+        return self.group_r[:, self.track.group_of]
+
+    @property
+    def rd(self) -> np.ndarray:
+        """Track velocity input at every contact (n x contacts, m/s)."""
+        return self.group_rd[:, self.track.group_of]
+
+    @property
+    def contact_names(self) -> list:
+        return list(self.model.elements["name"].iloc[self.track.index])
+
+    @property
+    def contact_types(self) -> list:
+        return list(self.model.elements["type"].iloc[self.track.index])
+
+    @functools.cached_property
+    def contact_force(self) -> np.ndarray:
+        return contact_forces(self.model, self.track, self.x, self.v, self.r, self.rd)
+
+    @functools.cached_property
+    def static_force(self) -> np.ndarray:
+        return static_response(self.model).forces.force.to_numpy()
 
     def dof(self, name: str, quantity: str = "displacement") -> np.ndarray:
         """One DOF's history: quantity 'displacement', 'velocity' or 'acceleration'."""
@@ -123,10 +150,9 @@ def _bad_dof(name):
     raise InputError(f"unknown DOF {name!r} (one of {', '.join(DOF_NAMES)})")
 
 
-def contact_forces(model: Model, track: TrackInput, t, x, v) -> np.ndarray:
+def contact_forces(model: Model, track: TrackInput, x, v, r, rd) -> np.ndarray:
     """Dynamic contact forces (N, compression positive): -(k delta + c delta') mirrored for
-    the right-hand lateral wheels, with delta = a x - r."""
-    r, rd = track.inputs(t)
+    the right-hand lateral wheels, with delta = a x - r at inputs r, r'."""
     B = track.B
     delta, ddelta = x @ B - r, v @ B - rd
     e = model.elements.iloc[track.index]
@@ -146,18 +172,16 @@ def simulate(model: Model, track: TrackInput, duration: float, dt: float, x0=Non
         raise InputError(f"unknown method {method!r} (auto, numba or numpy)")
     n = int(round(duration / dt)) + 1
     t = np.arange(n) * dt
-    F = track.force(t)
+    ru, rdu = track.group_inputs(t)
     if method == "numpy" or (method == "auto" and callback is not None):
+        F = track.force_from(ru, rdu)
         x, v, a = central_difference(model.M, model.C, model.K, F, dt, x0, v0, callback)
     else:
-        from .fast import central_difference_fast
-        x, v, a = central_difference_fast(model.M, model.C, model.K, F, dt, x0, v0)
-    static = static_response(model).forces.force.to_numpy()
-    e = model.elements.iloc[track.index]
-    return SimulationResult(t=t, x=x, v=v, a=a, contact_force=contact_forces(model, track, t, x, v),
-                            contact_names=list(e["name"]), contact_types=list(e["type"]),
-                            static_force=static, t_entry=track.t_entry, dt=dt, model=model,
-                            track=track, scenario=scenario)
+        from .fast import central_difference_inputs
+        x, v, a = central_difference_inputs(model.M, model.C, model.K, track.Bk, ru, track.Bc, rdu,
+                                            dt, x0, v0)
+    return SimulationResult(t=t, x=x, v=v, a=a, group_r=ru, group_rd=rdu, t_entry=track.t_entry,
+                            dt=dt, model=model, track=track, scenario=scenario)
 
 
 def scenario_track(model: Model, scenario: Scenario) -> TrackInput:

@@ -30,14 +30,18 @@ class SineProfile:
         return 2 * np.pi / self.wavelength
 
     def displacement(self, s):
-        s = np.asarray(s, float)
-        r = self.amplitude * np.sin(self.wavenumber * s)
-        return np.where(s >= 0, r, 0.0) if self.bounded else r
+        return self._wave(s, np.sin, self.amplitude)
 
     def slope(self, s):
+        return self._wave(s, np.cos, self.amplitude * self.wavenumber)
+
+    def _wave(self, s, fn, scale):
         s = np.asarray(s, float)
-        d = self.amplitude * self.wavenumber * np.cos(self.wavenumber * s)
-        return np.where(s >= 0, d, 0.0) if self.bounded else d
+        out = fn(self.wavenumber * s)
+        out *= scale
+        if self.bounded:
+            out[s < 0] = 0.0
+        return out
 
     @property
     def breakpoints(self) -> tuple:
@@ -125,6 +129,15 @@ class TrackInput:
         self.c = e["c"].to_numpy(float)
         self.B = self.model.rows[self.index].T          # 15 x n_contacts
         self.s0 = -(self.x.max() + self.lead_in)
+        # contacts that follow the same profile at the same x see the same input: group them
+        keys = sorted(set(zip(~self.is_vertical, self.x)))
+        self.group_of = np.array([keys.index(k) for k in zip(~self.is_vertical, self.x)])
+        self.group_x = np.array([x for _, x in keys])
+        self.group_vertical = np.array([not lat for lat, _ in keys])
+        P = np.zeros((self.x.size, len(keys)))
+        P[np.arange(self.x.size), self.group_of] = 1.0
+        self.Bk = (self.B * self.k) @ P                # 15 x groups: force per unit group input
+        self.Bc = (self.B * self.c) @ P
 
     @property
     def entry_times(self) -> np.ndarray:
@@ -136,17 +149,31 @@ class TrackInput:
         """When the trailing contact reaches the irregular section."""
         return float(self.entry_times.max())
 
-    def inputs(self, t):
-        """Contact displacements r and velocities r' (n_t x n_contacts) at times ``t``."""
-        s = np.asarray(t, float)[..., None] * self.speed + self.s0 + self.x
-        r = np.where(self.is_vertical, self.vertical.displacement(s), self.lateral.displacement(s))
-        rd = self.speed * np.where(self.is_vertical, self.vertical.slope(s), self.lateral.slope(s))
+    def group_inputs(self, t):
+        """Input r and r' (n_t x groups) of each group of contacts that follow the same
+        profile at the same x (left and right contacts see the same r)."""
+        t = np.asarray(t, float)
+        r = np.empty(t.shape + (self.group_x.size,))
+        rd = np.empty_like(r)
+        for profile, mask in ((self.vertical, self.group_vertical), (self.lateral, ~self.group_vertical)):
+            if mask.any():
+                s = t[..., None] * self.speed + self.s0 + self.group_x[mask]
+                r[..., mask] = profile.displacement(s)
+                rd[..., mask] = self.speed * profile.slope(s)
         return r, rd
 
+    def inputs(self, t):
+        """Contact displacements r and velocities r' (n_t x n_contacts) at times ``t``."""
+        r, rd = self.group_inputs(t)
+        return r[..., self.group_of], rd[..., self.group_of]
+
+    def force_from(self, r, rd):
+        """Generalized track force (n_t x 15, N and N m) for group inputs r, r'."""
+        return r @ self.Bk.T + rd @ self.Bc.T
+
     def force(self, t):
-        """Generalized track force F(t) (n_t x 15, N and N m): B (k r + c r')."""
-        r, rd = self.inputs(t)
-        return (r * self.k + rd * self.c) @ self.B.T
+        """Generalized track force F(t) = B (k r + c r') (n_t x 15, N and N m) at times ``t``."""
+        return self.force_from(*self.group_inputs(t))
 
     def breakpoint_times(self) -> np.ndarray:
         """Times at which some contact crosses a profile breakpoint (the forcing jumps)."""

@@ -17,7 +17,7 @@ def test_every_chapter_file_exists_and_is_listed():
     for f in FILES:
         assert (ROOT / f"{f}.ipynb").exists() or (ROOT / f"{f}.md").exists(), f
     assert {p.name for p in (ROOT / "book").glob("*.ipynb")} == {p.name for p in NOTEBOOKS}
-    assert len(NOTEBOOKS) == 9
+    assert len(NOTEBOOKS) == 10
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -29,6 +29,8 @@ def test_chapter_is_executed_with_a_parameters_cell(path):
     assert all(c.get("execution_count") for c in code), "a cell was not executed"
     params = [c for c in code if "parameters" in c.get("metadata", {}).get("tags", [])]
     assert len(params) == 1 and "vehicle_file" in "".join(params[0]["source"])
+    volatile = [c for c in code if "nbval-ignore-output" in c.get("metadata", {}).get("tags", [])]
+    assert len(volatile) <= 3, "only genuinely volatile cells (timings) may skip comparison"
     for c in code:
         for out in c["outputs"]:
             assert out.get("output_type") != "error"

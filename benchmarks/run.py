@@ -1,0 +1,72 @@
+"""Benchmarks of the package (``make bench``): integrators side by side on scenario S2,
+the batch integrator, the symbolic derivation and the nbval run, with the targets of the
+performance issue checked. Writes benchmarks/results/*.csv; exits 1 if a target is missed.
+
+    python benchmarks/run.py [--repeat 5] [--variants 1000] [--no-nbval]
+"""
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from monorail_model import benchmark  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--variants", type=int, default=1000)
+    parser.add_argument("--no-nbval", action="store_true", help="skip timing pytest --nbval book/")
+    args = parser.parse_args()
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(exist_ok=True)
+    vehicle, scenarios = ROOT / "data/vehicles/reference.yaml", ROOT / "data/scenarios.yaml"
+    pd.set_option("display.width", 160)
+
+    table = benchmark.integrators(vehicle, scenarios, repeat=args.repeat)
+    table.to_csv(out / "integrators.csv", index=False)
+    print(f"Scenario S2, 20 s at 1 ms ({table.attrs['steps']} steps), medians of {args.repeat} runs:")
+    print(table.to_string(index=False))
+
+    b = benchmark.batch(vehicle, scenarios, n_variants=args.variants)
+    b.pop("result")
+    pd.DataFrame([b]).to_csv(out / "batch.csv", index=False)
+    print("\nBatch:", ", ".join(f"{k} = {v:.4g}" for k, v in b.items()))
+
+    d = benchmark.derivation_times()
+    print("\nSymbolic derivation:", ", ".join(f"{k} = {v:.3g}" for k, v in d.items()))
+    extra = {**{f"derivation {k}": v for k, v in d.items()}}
+    if not args.no_nbval:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "book/"], cwd=ROOT, check=True,
+                       stdout=subprocess.DEVNULL)
+        extra["pytest --nbval book/ [s]"] = time.perf_counter() - start
+        print(f"pytest --nbval book/: {extra['pytest --nbval book/ [s]']:.1f} s")
+    pd.DataFrame([extra]).to_csv(out / "other.csv", index=False)
+
+    a = table.iloc[0]
+    targets = {
+        "(a) >= 10x faster than (b)": a["speed-up vs (b)"] >= 10,
+        "(a) >= 20x faster than (c)": a["speed-up vs (c)"] >= 20,
+        "(c) tuned to (a)'s accuracy": table.iloc[3]["error vs converged"] <= a["error vs converged"],
+        "batch of 1000 x 20 s in <= 20 s": args.variants < 1000 or b["time [s]"] <= 20,
+        "derivation cold < 20 s": d["cold [s]"] < 20,
+        "derivation from cache <= 1 s": d["from cache [s]"] <= 1,
+    }
+    if "pytest --nbval book/ [s]" in extra:
+        targets["pytest --nbval book/ <= 180 s"] = extra["pytest --nbval book/ [s]"] <= 180
+    print()
+    for name, ok in targets.items():
+        print(f"{'PASS' if ok else 'MISS'}  {name}")
+    pd.Series(targets).to_csv(out / "targets.csv", header=["met"])
+    sys.exit(0 if all(targets.values()) else 1)
+
+
+if __name__ == "__main__":
+    main()
