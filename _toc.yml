@@ -13,6 +13,11 @@ parts:
       - file: book/06_simulation
       - file: book/07_fft
       - file: book/08_conclusions
+  - caption: Beyond the thesis
+    numbered: true
+    chapters:
+      - file: book/10_ride_comfort
+      - file: book/11_maps_design
   - caption: Back matter
     chapters:
       - file: book/09_performance

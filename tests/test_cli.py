@@ -42,3 +42,18 @@ def test_help_documents_the_options():
 def test_bad_input_exits_with_a_message(tmp_path, args, message):
     proc = run(*args, "--out", str(tmp_path))
     assert proc.returncode == 2 and message in proc.stderr
+
+
+def test_map_and_optimise_commands(tmp_path):
+    proc = run("map", "--out", str(tmp_path / "map"), "--speeds", "20:80:13", "--wavelengths", "2:30:50")
+    assert proc.returncode == 0, proc.stderr
+    speeds = pd.read_csv(tmp_path / "map" / "speed_map.csv")
+    assert len(speeds) == 13 and "random vertical weighted RMS [m/s²]" in speeds
+    assert (tmp_path / "map" / "maps.png").stat().st_size > 1000
+    proc = run("optimise", "--out", str(tmp_path / "opt"), "--sweep", "2", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    text = (tmp_path / "opt" / "optimum.txt").read_text()
+    assert "k_asz" in text and "active:" in text
+    assert len(pd.read_csv(tmp_path / "opt" / "design_sweep.csv")) == 16
+    bad = run("map", "--speeds", "fast", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and "start:stop:count" in bad.stderr

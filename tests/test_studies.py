@@ -1,0 +1,143 @@
+"""Studies: FRF against simulation, ISO 2631 filters against the tabulated factors, comfort
+indices on signals with known answers, ISO 8608 profiles, FRF random response against
+Monte Carlo, maps and the design tools."""
+import numpy as np
+import pandas as pd
+import pytest
+
+import monorail_model as mm
+from monorail_model import comfort, studies
+from monorail_model.frf import floor_points, response_frf
+from monorail_model.model import point_row
+from monorail_model.randomtrack import ISO8608, class_better, sample_profile
+
+from conftest import REFERENCE, ROOT
+
+TABLE = pd.read_csv(ROOT / "data" / "iso2631_weighting_factors.csv", comment="#")
+
+
+@pytest.fixture(scope="module")
+def aw2():
+    return mm.build_model(REFERENCE, "AW2")
+
+
+def test_wk_matches_the_tabulated_factors():
+    w = np.abs(comfort.iso2631_weighting("Wk", TABLE.frequency_hz))
+    np.testing.assert_allclose(w, TABLE.Wk, rtol=5e-3)
+
+
+def test_wd_matches_the_tabulated_factors_up_to_16_hz():
+    """Above 16 Hz the transcribed Wd factors fall below the standard's filter (by 30 % at
+    80 Hz): not used; the car's responses lie below 16 Hz."""
+    keep = TABLE.frequency_hz <= 16
+    w = np.abs(comfort.iso2631_weighting("Wd", TABLE.frequency_hz[keep]))
+    np.testing.assert_allclose(w, TABLE.Wd[keep], rtol=1e-2)
+
+
+def test_weighted_rms_and_vdv_of_a_sinusoid():
+    dt, n = 1e-3, 40000
+    t = np.arange(n) * dt
+    f = 4.0                                   # on an FFT bin: 160 cycles in 40 s
+    a = 1.5 * np.sin(2 * np.pi * f * t)
+    W = abs(comfort.iso2631_weighting("Wk", [f])[0])
+    assert comfort.weighted_rms(a, dt, "Wk") == pytest.approx(1.5 * W / np.sqrt(2), rel=1e-6)
+    # VDV of A sin: (integral A^4 sin^4)^(1/4) = A (3 T / 8)^(1/4)
+    assert comfort.vdv(a, dt, "Wk") == pytest.approx(1.5 * W * (3 * 40.0 / 8) ** 0.25, rel=1e-4)
+
+
+def test_sperling_of_known_components():
+    dt, n = 1e-3, 20000
+    t = np.arange(n) * dt
+    a1, f1, a2, f2 = 0.3, 2.0, 0.1, 8.0
+    a = a1 * np.sin(2 * np.pi * f1 * t) + a2 * np.cos(2 * np.pi * f2 * t)
+    w1 = 0.896 * ((100 * a1) ** 3 * 0.325 * f1**2 / f1) ** 0.1
+    w2 = 0.896 * ((100 * a2) ** 3 * 400 / f2**2 / f2) ** 0.1
+    assert comfort.sperling(a, dt, "vertical") == pytest.approx((w1**10 + w2**10) ** 0.1, rel=1e-9)
+    wl = 0.896 * ((100 * a1) ** 3 * 0.8 * f1**2 / f1) ** 0.1
+    assert comfort.sperling(a1 * np.sin(2 * np.pi * f1 * t), dt, "lateral") == pytest.approx(wl, rel=1e-9)
+
+
+def test_iso8608_profile_has_its_variance_and_is_seeded():
+    psd = ISO8608("C")
+    p = sample_profile(psd, 2000.0, seed=3)
+    n = np.fft.rfftfreq(p.r.size, 0.05)
+    lines = np.sum(psd(n) * n[1])                   # the spectral lines carry exactly this
+    assert np.var(p.r) == pytest.approx(lines, rel=1e-9)
+    assert lines == pytest.approx(psd.variance(), rel=0.03)   # the continuous PSD, closed form
+    np.testing.assert_array_equal(p.r, sample_profile(psd, 2000.0, seed=3).r)
+    assert not np.array_equal(p.r, sample_profile(psd, 2000.0, seed=4).r)
+    assert ISO8608("B")(0.1) == 64e-6 and ISO8608("A")(2.0) == 0 and class_better("C") == "B"
+    with pytest.raises(mm.InputError, match="unknown ISO 8608 class 'F'"):
+        ISO8608("F")
+
+
+@pytest.mark.parametrize("direction, axis, lam, amp", [("vertical", "z", 10.0, 0.005), ("lateral", "y", 15.0, 0.003)])
+def test_frf_matches_the_fft_of_a_simulated_response(aw2, direction, axis, lam, amp):
+    V = 50 / 3.6
+    f = V / lam
+    sine = mm.SineProfile(amp, lam, bounded=False)
+    zero = mm.ZeroProfile()
+    track = mm.TrackInput(aw2, sine if direction == "vertical" else zero,
+                          zero if direction == "vertical" else sine, V)
+    T = 40 / f                                 # 40 whole periods
+    dt = T / round(T / 1e-3)
+    t = np.arange(int(round(T / dt)) + 1) * dt
+    xs, vs, _ = mm.steady_state(aw2, track, t)
+    res = mm.simulate(aw2, track, T, dt, x0=xs[0], v0=vs[0])
+    frf = response_frf(aw2, V, [f], direction)
+    for name, x, y, z in floor_points(aw2):
+        c = point_row(aw2.bodies, "car", (x, y, z), axis)
+        sp = mm.amplitude_spectrum((res.a @ c)[:-1], dt, n_peaks=1)
+        expected = abs(frf.point_acceleration(x, y, z, axis)[0]) * amp
+        assert sp.peaks.amplitude.iloc[0] == pytest.approx(expected, rel=0.01)
+
+
+def test_random_response_agrees_with_monte_carlo(aw2):
+    """Stationary RMS through the FRF and the PSD, against N = 12 central-difference runs on
+    seeded class C profiles: within the Monte Carlo 95 % confidence interval."""
+    V = 60 / 3.6
+    stat = studies.random_response(aw2, V, "C")
+    for axis, column in (("z", "vertical RMS [m/s²]"), ("y", "lateral RMS [m/s²]")):
+        c = point_row(aw2.bodies, "car", (3.5, 1.0, 1.2), axis)
+        mc = studies.monte_carlo(aw2, V, lambda r: r.a @ c, n_runs=12, duration=45.0, settle=15.0)
+        frf_ms = stat["floor"].loc["front, y=1 m", column] ** 2
+        assert abs(mc["mean_square"] - frf_ms) <= mc["ci95"], (mc["mean_square"], frf_ms, mc["ci95"])
+
+
+def test_wavelength_map_shows_the_axle_and_bogie_filters(aw2):
+    """At the car centre only bounce moves the floor. Its input through two axles 2b apart
+    vanishes where 2b = (n + 1/2) lambda, and through two bogies 2a apart where
+    2a = (n + 1/2) lambda: the map has its minima there."""
+    from scipy.signal import argrelmin
+    a, b = 3.5, 0.75
+    lam = np.linspace(1.2, 40, 8000)
+    y = studies.wavelength_map(aw2, 60.0, lam)["centre, y=0 m"].to_numpy()
+    minima = lam[argrelmin(np.log(y))[0]]
+    for null in (4 * b, 4 * a, 4 * a / 3, 4 * a / 5):
+        assert np.min(np.abs(minima - null)) < 0.01 * null, (null, minima)
+        assert y[np.argmin(np.abs(lam - null))] < 0.01 * y.max()
+
+
+def test_speed_map_is_fast_and_peaks_near_resonance(aw2):
+    sc = mm.load_scenarios(ROOT / "data/scenarios.yaml")["S2"]
+    speeds = np.linspace(10, 90, 161)
+    m = studies.speed_map(aw2, speeds, sc.vertical, sc.lateral)
+    assert len(m) == 161 and (m["sine vertical peak [m/s²]"] > 0).all()
+    k = m["sine vertical peak [m/s²]"].idxmax()
+    f_peak = m["speed [km/h]"][k] / 3.6 / sc.vertical.wavelength
+    assert 0.8 < f_peak < 2.5                   # near the car-body bounce and pitch
+
+
+def test_pareto_mask():
+    obj = np.array([[1, 5], [2, 2], [3, 1], [3, 3], [1, 6]])
+    np.testing.assert_array_equal(studies.pareto_mask(obj), [True, True, True, False, False])
+
+
+def test_design_evaluation_and_bad_parameter(aw2):
+    vehicle = aw2.vehicle
+    soft = studies.evaluate_design(vehicle, {"k_asz": 0.15e6}, "AW2", 60.0)
+    stiff = studies.evaluate_design(vehicle, {"k_asz": 0.8e6}, "AW2", 60.0)
+    assert soft.comfort < stiff.comfort             # a softer air spring isolates better
+    assert soft.tyre_ratio < stiff.tyre_ratio
+    with pytest.raises(mm.InputError, match="unknown design parameter"):
+        studies.design_vehicle(vehicle, {"k_rt": 1.0})
