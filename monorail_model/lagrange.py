@@ -53,7 +53,21 @@ class Derivation:
     K: sp.Matrix
     Kr: sp.Matrix      # 15 x n_contacts: generalized force per unit track displacement
     Cr: sp.Matrix      # 15 x n_contacts: generalized force per unit track velocity
-    equations: list    # 15 sympy Eq, linear, about static equilibrium
+
+    @functools.cached_property
+    def equations(self) -> list:
+        """The 15 linear equations of motion about static equilibrium (sympy Eq)."""
+        t = dynamicsymbols._t
+        q = sp.Matrix(self.q)
+        lhs = self.M * q.diff(t, 2) + self.C * q.diff(t) + self.K * q
+        r = sp.Matrix(self.r)
+        rhs = self.Kr * r + self.Cr * r.diff(t)
+        return [sp.Eq(lhs[i], rhs[i]) for i in range(len(self.q))]
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("equations", None)          # rebuilt on demand: cheap to form, slow to unpickle
+        return state
 
     @property
     def contact_names(self):
@@ -176,16 +190,12 @@ def _derive(layout: tuple) -> Derivation:
             rows["Cr"].append([-E1.coeff(v) for v in nrd])
     M, C, K, Kr, Cr = (sp.Matrix(rows[key]).applyfunc(sp.expand)
                        for key in ("M", "C", "K", "Kr", "Cr"))
-    qv, qdv, qddv = sp.Matrix(q), sp.Matrix(qd), sp.Matrix(qdd)
-    lhs = M * qddv + C * qdv + K * qv
-    rhs = Kr * sp.Matrix(r) + Cr * sp.Matrix(rd)
-    equations = [sp.Eq(lhs[i], rhs[i]) for i in range(15)]
     return Derivation(q=q, r=r, body_symbols=body_symbols, element_symbols=element_symbols,
                       g=g, layout=layout, T=T, V=V, D=D,
                       T_bodies={b.name: b.kinetic_energy(N) for b in bodies},
                       V_elements=[v for _, v, _ in element_energy],
                       D_elements=[d for _, _, d in element_energy],
-                      M=M, C=C, K=K, Kr=Kr, Cr=Cr, equations=equations)
+                      M=M, C=C, K=K, Kr=Kr, Cr=Cr)
 
 
 class _Plain:

@@ -83,27 +83,30 @@ def monte_carlo(model, speed: float, output, n_runs: int, duration: float, settl
 
 
 def sine_amplitudes(model, speed: float, vertical, lateral) -> pd.DataFrame:
-    """Steady acceleration amplitude (m/s^2) at the floor points on sinusoidal track
-    (``vertical``, ``lateral``: profiles with amplitude and wavelength), per direction."""
+    """Steady acceleration at the floor points on sinusoidal track (``vertical``, ``lateral``:
+    profiles with amplitude and wavelength), per axis: peak, RMS and ISO 2631 weighted RMS."""
     rows = []
-    frf = {d: response_frf(model, speed, [speed / p.wavelength], d) for d, p in
-           (("vertical", vertical), ("lateral", lateral))}
-    amp = {"vertical": vertical.amplitude, "lateral": lateral.amplitude}
+    profiles = {"vertical": vertical, "lateral": lateral}
+    frf = {d: response_frf(model, speed, [speed / p.wavelength], d) for d, p in profiles.items()}
     for name, x, y, z in floor_points(model):
         row = {"point": name}
-        for direction, (axis, _) in AXES.items():
+        for direction, (axis, weighting) in AXES.items():
             # each direction's input drives both axes; a different frequency each, so the
             # peak is at most the sum and the RMS adds in square
-            comps = [abs(frf[d].point_acceleration(x, y, z, axis)[0]) * amp[d] for d in frf]
-            row[f"{direction} peak [m/s²]"] = sum(comps)
-            row[f"{direction} RMS [m/s²]"] = np.sqrt(sum(c**2 for c in comps) / 2)
+            comps = {d: abs(frf[d].point_acceleration(x, y, z, axis)[0]) * p.amplitude
+                     for d, p in profiles.items()}
+            gains = {d: abs(comfort.iso2631_weighting(weighting, [speed / p.wavelength])[0])
+                     for d, p in profiles.items()}
+            row[f"{direction} peak [m/s²]"] = sum(comps.values())
+            row[f"{direction} RMS [m/s²]"] = np.sqrt(sum(c**2 for c in comps.values()) / 2)
+            row[f"{direction} weighted RMS [m/s²]"] = np.sqrt(sum((gains[d] * c) ** 2 for d, c in comps.items()) / 2)
         rows.append(row)
     return pd.DataFrame(rows).set_index("point")
 
 
 def speed_map(model, speeds_kmh, vertical=None, lateral=None, track_class=None) -> pd.DataFrame:
     """Largest floor acceleration against speed: on sinusoidal track (``vertical`` and
-    ``lateral`` profiles) peak and RMS; on random track (``track_class``) RMS and ISO 2631
+    ``lateral`` profiles) peak, RMS and ISO 2631 weighted RMS; on random track (``track_class``) RMS and ISO 2631
     weighted RMS and Sperling Wz."""
     rows = []
     for v_kmh in np.atleast_1d(speeds_kmh):
@@ -112,8 +115,8 @@ def speed_map(model, speeds_kmh, vertical=None, lateral=None, track_class=None) 
         if vertical is not None:
             amps = sine_amplitudes(model, V, vertical, lateral)
             for direction in AXES:
-                row[f"sine {direction} peak [m/s²]"] = amps[f"{direction} peak [m/s²]"].max()
-                row[f"sine {direction} RMS [m/s²]"] = amps[f"{direction} RMS [m/s²]"].max()
+                for q in ("peak [m/s²]", "RMS [m/s²]", "weighted RMS [m/s²]"):
+                    row[f"sine {direction} {q}"] = amps[f"{direction} {q}"].max()
         if track_class is not None:
             floor = random_response(model, V, track_class, frequencies=frequency_grid(V, 500))["floor"]
             for direction in AXES:

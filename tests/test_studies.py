@@ -126,6 +126,10 @@ def test_speed_map_is_fast_and_peaks_near_resonance(aw2):
     k = m["sine vertical peak [m/s²]"].idxmax()
     f_peak = m["speed [km/h]"][k] / 3.6 / sc.vertical.wavelength
     assert 0.8 < f_peak < 2.5                   # near the car-body bounce and pitch
+    # one component per axis and direction: the weighted RMS is |W| times the RMS of each
+    one = studies.sine_amplitudes(aw2, 50 / 3.6, sc.vertical, mm.SineProfile(0.0, sc.lateral.wavelength))
+    W = abs(comfort.iso2631_weighting("Wk", [50 / 3.6 / sc.vertical.wavelength])[0])
+    np.testing.assert_allclose(one["vertical weighted RMS [m/s²]"], W * one["vertical RMS [m/s²]"], rtol=1e-12)
 
 
 def test_pareto_mask():
