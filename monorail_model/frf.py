@@ -61,9 +61,10 @@ class ResponseFRF:
     def element_deflection(self, name: str) -> np.ndarray:
         """Deformation of an element (m per m of profile); for a contact, minus its input."""
         e = self.model.elements
-        i = int(np.flatnonzero(e.name.to_numpy() == name)[0]) if name in set(e.name) else None
-        if i is None:
+        hits = np.flatnonzero(e.name.to_numpy() == name)
+        if hits.size == 0:
             raise InputError(f"unknown element {name!r}")
+        i = int(hits[0])
         delta = self.X @ self.model.rows[i]
         if e.body_b.iat[i] == "track":
             follows = (e.input.iat[i] == self.direction)

@@ -26,7 +26,7 @@ import numpy as np
 import sympy as sp
 from sympy.physics.mechanics import Point, ReferenceFrame, RigidBody, dynamicsymbols, inertia
 
-from .model import BODIES, DOF_NAMES, MOTIONS
+from .model import BODIES, DOF_NAMES
 
 CACHE_DIR = Path.home() / ".cache" / "monorail_model"
 _TAG = {"running_tyre": "rt", "guide_wheel": "gw", "stabilizing_wheel": "sw", "air_spring": "as"}
@@ -248,9 +248,6 @@ def model_matrices(model) -> dict:
     return numeric_matrices(model.bodies, model.elements, model.gravity)
 
 
-__all__ = ["Derivation", "derive", "numeric_matrices", "model_matrices", "parameter_values",
-           "MOTIONS"]
-
 
 def compact_symbols(derivation: Derivation, elements) -> tuple[dict, dict]:
     """Substitution from the per-element and per-body symbols to the vehicle file's shared
@@ -295,9 +292,8 @@ _PRETTY = {"y": "y", "z": "z", "roll": "phi", "pitch": "theta", "yaw": "psi"}
 
 
 def pretty_coordinates(derivation: Derivation) -> dict:
-    """Map the 15 coordinates and the track inputs to short printed names:
-    y_c, z_c, phi_c, theta_c, psi_c for the car body, subscripts f and r for the bogies."""
-    t = dynamicsymbols._t
+    """Map the 15 coordinates to short printed names: y_c, z_c, phi_c, theta_c, psi_c for
+    the car body, subscripts f and r for the bogies."""
     out = {}
     for qi, name in zip(derivation.q, DOF_NAMES):
         body, motion = name.split("_")

@@ -8,7 +8,7 @@ import pandas as pd
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from .model import BODIES, DOF_NAMES, MOTIONS, Model
+from .model import DOF_NAMES, MOTIONS, Model
 
 MOTION_WORDS = {"y": "sway", "z": "bounce", "roll": "roll", "pitch": "pitch", "yaw": "yaw"}
 
@@ -130,5 +130,3 @@ def mode_table(result: ModalResult) -> pd.DataFrame:
     return pd.DataFrame(100 * result.energy, columns=DOF_NAMES,
                         index=pd.Index(range(1, 16), name="mode"))
 
-
-__all__ = ["ModalResult", "modal_analysis", "mac", "label_mode", "mode_table", "BODIES"]

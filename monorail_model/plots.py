@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .model import BODIES, DOF_NAMES
+from .model import BODIES
 
 SCALE = {"y": (1e3, "sway [mm]"), "z": (1e3, "bounce [mm]"), "roll": (1e3, "roll [mrad]"),
          "pitch": (1e3, "pitch [mrad]"), "yaw": (1e3, "yaw [mrad]")}
@@ -69,5 +69,3 @@ def plot_spectra(spectra: dict, marks: dict | None = None, fmax: float = 20.0, y
     fig.tight_layout()
     return fig
 
-
-__all__ = ["plot_body_responses", "plot_contact_forces", "plot_spectra", "DOF_NAMES"]

@@ -16,7 +16,7 @@ import yaml
 
 from .book import repo_root
 from .scenarios import load_scenarios
-from .vehicle import load_vehicle
+from .vehicle import InputError, load_vehicle
 
 
 def chapters(toc: dict) -> list:
@@ -33,7 +33,6 @@ def build_report(vehicle_file, out, scenario_file="data/scenarios.yaml", pdf=Non
     scenarios = load_scenarios(scenario_file)
     for sc in scenarios.values():                    # every scenario's load case must exist
         if sc.load_case not in vehicle["load_cases"]:
-            from .vehicle import InputError
             raise InputError(f"{vehicle_file}: scenario {sc.name} needs load case {sc.load_case!r}, "
                              f"which load_cases lacks ({', '.join(vehicle['load_cases'])})")
     root, out = repo_root(), Path(out).resolve()
