@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .fast import simulate_batch
-from .model import build_model
+from .model import assemble, build_model
 from .scenarios import load_scenarios
 from .simulate import integrate_ivp, scenario_track, simulate
 
@@ -98,7 +98,6 @@ def batch(vehicle, scenarios_file, n_variants=1000, duration=20.0, dt=1e-3, scen
         air = elements.type.eq("air_spring").to_numpy()
         elements.loc[air, "k"] *= rng.uniform(0.6, 1.6)
         elements.loc[air, "c"] *= rng.uniform(0.5, 2.0)
-        from .model import assemble
         models.append(assemble(base.bodies, elements, base.gravity))
     simulate_batch(models[:2], track, 0.1, dt)                        # compile before timing
     tracemalloc.start()

@@ -132,10 +132,6 @@ class BatchResult:
     t_history: np.ndarray
     history: np.ndarray
 
-    @property
-    def nbytes(self) -> int:
-        return sum(a.nbytes for a in (self.peak_x, self.rms_x, self.peak_a, self.rms_a, self.history))
-
 
 def simulate_batch(models, track, duration: float, dt: float, t_from: float | None = None,
                    record=(), decimate: int = 0) -> BatchResult:

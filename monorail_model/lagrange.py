@@ -69,9 +69,6 @@ class Derivation:
         state.pop("equations", None)          # rebuilt on demand: cheap to form, slow to unpickle
         return state
 
-    @property
-    def contact_names(self):
-        return [lay[0] for lay in self.layout if lay[3] == "track"]
 
 
 def _layout(elements) -> tuple:

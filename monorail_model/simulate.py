@@ -18,7 +18,7 @@ import pandas as pd
 import scipy.linalg
 from scipy.integrate import solve_ivp
 
-from .model import DOF_NAMES, DOF_UNITS, Model, build_model
+from .model import DOF_NAMES, DOF_UNITS, Model, build_model, dof_index
 from .scenarios import Scenario, get_scenario, load_scenarios
 from .static import static_response
 from .track import TrackInput
@@ -132,7 +132,7 @@ class SimulationResult:
         arrays = {"displacement": self.x, "velocity": self.v, "acceleration": self.a}
         if quantity not in arrays:
             raise InputError(f"unknown quantity {quantity!r} (one of {', '.join(arrays)})")
-        return arrays[quantity][:, DOF_NAMES.index(name) if name in DOF_NAMES else _bad_dof(name)]
+        return arrays[quantity][:, dof_index(name)]
 
     def to_dataframe(self) -> pd.DataFrame:
         """All histories, one column per DOF and contact, units in the headers."""
@@ -144,10 +144,6 @@ class SimulationResult:
         for j, name in enumerate(self.contact_names):
             cols[f"{name} dynamic force [N]"] = self.contact_force[:, j]
         return pd.DataFrame(cols)
-
-
-def _bad_dof(name):
-    raise InputError(f"unknown DOF {name!r} (one of {', '.join(DOF_NAMES)})")
 
 
 def contact_forces(model: Model, track: TrackInput, x, v, r, rd) -> np.ndarray:

@@ -66,3 +66,21 @@ def static_response(model: Model, lateral_force: float = 0.0, roll_moment: float
                         forces=table[contact].reset_index(drop=True),
                         suspension=table[~contact].reset_index(drop=True),
                         load=F)
+
+
+def resultants(model: Model, result: StaticResult, lateral_force: float = 0.0,
+               roll_moment: float = 0.0) -> dict:
+    """Net force (y, z; N) and moments (roll, pitch, yaw about the origin; N m) on the whole
+    car from the contact forces as physical vectors at their contact points, gravity at each
+    CG and the applied lateral force and roll moment: all zero at equilibrium. An independent
+    check of K x = F: it uses only the forces and the geometry, not the stiffness matrix."""
+    f = result.forces
+    fz = np.where(f.axis == "z", f.force, 0.0)                        # a tyre pushes up
+    fy = np.where(f.axis == "y", np.sign(f.y) * f.force, 0.0)         # a wheel pushes outward
+    b = model.bodies
+    weight = b["mass"] * model.gravity
+    return {"F_y": fy.sum() + lateral_force,
+            "F_z": fz.sum() - weight.sum(),
+            "M_roll": (f.y * fz - f.z * fy).sum() - b.at["car", "z"] * lateral_force + roll_moment,
+            "M_pitch": (-f.x * fz).sum() + (b["x"] * weight).sum(),
+            "M_yaw": (f.x * fy).sum()}

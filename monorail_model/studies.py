@@ -10,7 +10,7 @@ import scipy.optimize
 
 from . import comfort
 from .frf import floor_points, response_frf, response_psd, rms_from_psd
-from .model import build_model
+from .model import build_model, point_row
 from .randomtrack import BAND, ISO8608, class_better, sample_profile
 from .simulate import simulate
 from .track import TrackInput
@@ -80,6 +80,38 @@ def monte_carlo(model, speed: float, output, n_runs: int, duration: float, settl
     values = np.array(values)
     half = 1.96 * values.std(ddof=1) / np.sqrt(n_runs)
     return {"mean_square": values.mean(), "ci95": half, "values": values}
+
+
+def frf_against_simulation(model, speed: float, direction: str, wavelength: float, amplitude: float,
+                           periods: int = 40) -> pd.DataFrame:
+    """The floor acceleration amplitude at the excitation frequency two ways, per floor point:
+    |H| A from the FRF, and the FFT peak of a central-difference run on an unbounded sinusoid
+    of that direction, started on its steady state and lasting a whole number of periods."""
+    from .response import steady_state
+    from .spectrum import amplitude_spectrum
+    from .track import SineProfile, ZeroProfile
+
+    f = speed / wavelength
+    sine, zero = SineProfile(amplitude, wavelength, bounded=False), ZeroProfile()
+    track = TrackInput(model, sine if direction == "vertical" else zero,
+                       zero if direction == "vertical" else sine, speed)
+    T = periods / f
+    dt = T / round(T / 1e-3)
+    t = np.arange(int(round(T / dt)) + 1) * dt
+    xs, vs, _ = steady_state(model, track, t)
+    res = simulate(model, track, T, dt, x0=xs[0], v0=vs[0])
+    frf = response_frf(model, speed, [f], direction)
+    rows = []
+    for name, x, y, z in floor_points(model):
+        for axis in ("z", "y"):
+            expected = abs(frf.point_acceleration(x, y, z, axis)[0]) * amplitude
+            if expected == 0:
+                continue
+            c = point_row(model.bodies, "car", (x, y, z), axis)
+            got = amplitude_spectrum((res.a @ c)[:-1], dt, n_peaks=1).peaks.amplitude.iloc[0]
+            rows.append({"input": direction, "point": name, "axis": axis, "FRF [m/s²]": expected,
+                         "FFT of simulation [m/s²]": got, "difference [%]": 100 * (got / expected - 1)})
+    return pd.DataFrame(rows)
 
 
 def sine_amplitudes(model, speed: float, vertical, lateral) -> pd.DataFrame:

@@ -4,21 +4,11 @@ import numpy as np
 import pytest
 
 import monorail_model as mm
+from monorail_model import static
 
 
 def resultants(model, res, lateral_force=0.0, roll_moment=0.0):
-    """Net force (y, z) and moments (roll, pitch, yaw) about the origin on the whole car:
-    contact forces at their contact points plus gravity and the applied loads."""
-    f = res.forces
-    fz = np.where(f.axis == "z", f.force, 0.0)                       # tyre pushes up
-    fy = np.where(f.axis == "y", np.sign(f.y) * f.force, 0.0)          # wheel pushes outward
-    net = np.array([fy.sum(), fz.sum(), (f.y * fz - f.z * fy).sum(), (-f.x * fz).sum(), (f.x * fy).sum()])
-    b = model.bodies
-    weight = b["mass"] * model.gravity
-    car_z = b.at["car", "z"]
-    net += [lateral_force, -weight.sum(), -car_z * lateral_force + roll_moment,
-            (b["x"] * weight).sum(), 0.0]
-    return net
+    return np.array(list(static.resultants(model, res, lateral_force, roll_moment).values()))
 
 
 @pytest.mark.parametrize("load_case", ["AW0", "AW2", "AW3"])

@@ -7,7 +7,6 @@ import pytest
 
 import monorail_model as mm
 from monorail_model import comfort, studies
-from monorail_model.frf import floor_points, response_frf
 from monorail_model.model import point_row
 from monorail_model.randomtrack import ISO8608, class_better, sample_profile
 
@@ -71,25 +70,13 @@ def test_iso8608_profile_has_its_variance_and_is_seeded():
         ISO8608("F")
 
 
-@pytest.mark.parametrize("direction, axis, lam, amp", [("vertical", "z", 10.0, 0.005), ("lateral", "y", 15.0, 0.003)])
-def test_frf_matches_the_fft_of_a_simulated_response(aw2, direction, axis, lam, amp):
-    V = 50 / 3.6
-    f = V / lam
-    sine = mm.SineProfile(amp, lam, bounded=False)
-    zero = mm.ZeroProfile()
-    track = mm.TrackInput(aw2, sine if direction == "vertical" else zero,
-                          zero if direction == "vertical" else sine, V)
-    T = 40 / f                                 # 40 whole periods
-    dt = T / round(T / 1e-3)
-    t = np.arange(int(round(T / dt)) + 1) * dt
-    xs, vs, _ = mm.steady_state(aw2, track, t)
-    res = mm.simulate(aw2, track, T, dt, x0=xs[0], v0=vs[0])
-    frf = response_frf(aw2, V, [f], direction)
-    for name, x, y, z in floor_points(aw2):
-        c = point_row(aw2.bodies, "car", (x, y, z), axis)
-        sp = mm.amplitude_spectrum((res.a @ c)[:-1], dt, n_peaks=1)
-        expected = abs(frf.point_acceleration(x, y, z, axis)[0]) * amp
-        assert sp.peaks.amplitude.iloc[0] == pytest.approx(expected, rel=0.01)
+@pytest.mark.parametrize("direction, lam, amp", [("vertical", 10.0, 0.005), ("lateral", 15.0, 0.003)])
+def test_frf_matches_the_fft_of_a_simulated_response(aw2, direction, lam, amp):
+    check = studies.frf_against_simulation(aw2, 50 / 3.6, direction, lam, amp)
+    main = check[check.axis == ("z" if direction == "vertical" else "y")]
+    assert len(main) == 6
+    big = check["FRF [m/s²]"] > 1e-6 * check["FRF [m/s²]"].max()     # skip round-off cross terms
+    assert check[big]["difference [%]"].abs().max() < 1.0
 
 
 def test_random_response_agrees_with_monte_carlo(aw2):
