@@ -17,6 +17,7 @@ parts:
     numbered: true
     chapters:
       - file: book/12_validation
+      - file: book/13_side_slip
       - file: book/10_ride_comfort
       - file: book/11_maps_design
   - caption: Back matter

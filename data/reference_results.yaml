@@ -3,7 +3,7 @@
 # Rewritten only on purpose: python scripts/refresh_notebooks.py --published
 inputs:
   vehicle:
-    sha256: 730fb06f17d9621bcc3c4872e5d2c680d3995f73fa6602386d2fd774b0986060
+    sha256: 0af98353a1e3a8d6deed936e4de09ce5befdf66205f2b1a5c9c1492db50e1395
     values: {name: Reference straddle monorail car (two-axle bogies), gravity: 9.81, car_body.mass: 10500.0,
       car_body.roll_inertia: 17260.0, car_body.pitch_inertia: 118720.0, car_body.yaw_inertia: 118060.0,
       car_body.cg_height: 1.9, bogie.mass: 2250.0, bogie.roll_inertia: 739.0, bogie.pitch_inertia: 1502.0,
@@ -11,18 +11,20 @@ inputs:
       geometry.running_tyre_half_track: 0.2, geometry.guide_wheel_half_base: 0.75, geometry.guide_wheel_height: -0.35,
       geometry.guide_wheel_contact_half_width: 0.4, geometry.stabilizing_wheel_height: -1.0, geometry.stabilizing_wheel_contact_half_width: 0.4,
       geometry.air_spring_half_span: 0.7, geometry.air_spring_height: 0.9, suspension.running_tyre.vertical_stiffness: 1200000.0,
-      suspension.running_tyre.vertical_damping: 3000.0, suspension.guide_wheel.radial_stiffness: 800000.0,
-      suspension.guide_wheel.radial_damping: 2000.0, suspension.guide_wheel.preload: 8000.0, suspension.stabilizing_wheel.radial_stiffness: 800000.0,
+      suspension.running_tyre.vertical_damping: 3000.0, suspension.running_tyre.cornering_coefficient: 9.4,
+      suspension.guide_wheel.radial_stiffness: 800000.0, suspension.guide_wheel.radial_damping: 2000.0,
+      suspension.guide_wheel.preload: 8000.0, suspension.guide_wheel.cornering_stiffness: 75000.0, suspension.stabilizing_wheel.radial_stiffness: 800000.0,
       suspension.stabilizing_wheel.radial_damping: 2000.0, suspension.stabilizing_wheel.preload: 8000.0,
-      suspension.air_spring.vertical_stiffness: 250000.0, suspension.air_spring.lateral_stiffness: 200000.0,
-      suspension.air_spring.longitudinal_stiffness: 150000.0, suspension.air_spring.vertical_damping: 10000.0,
-      suspension.air_spring.lateral_damping: 15000.0, suspension.anti_roll_bar.roll_stiffness: 0.0, outline.body_length: 11.2,
-      outline.body_width: 3.08, outline.body_height: 3.2, outline.floor_height: 1.2, outline.running_tyre_diameter: 0.94,
-      outline.guide_wheel_diameter: 0.55, outline.beam_width: 0.8, outline.beam_height: 1.4, payload.passenger_mass: 75.0,
-      payload.height: 2.1, payload.length: 10.0, payload.width: 2.8, load_cases.AW0: 0, load_cases.AW1: 20,
-      load_cases.AW2: 90, load_cases.AW3: 159}
+      suspension.stabilizing_wheel.cornering_stiffness: 75000.0, suspension.air_spring.vertical_stiffness: 250000.0,
+      suspension.air_spring.lateral_stiffness: 200000.0, suspension.air_spring.longitudinal_stiffness: 150000.0,
+      suspension.air_spring.vertical_damping: 10000.0, suspension.air_spring.lateral_damping: 15000.0,
+      suspension.anti_roll_bar.roll_stiffness: 0.0, outline.body_length: 11.2, outline.body_width: 3.08,
+      outline.body_height: 3.2, outline.floor_height: 1.2, outline.running_tyre_diameter: 0.94, outline.guide_wheel_diameter: 0.55,
+      outline.beam_width: 0.8, outline.beam_height: 1.4, payload.passenger_mass: 75.0, payload.height: 2.1,
+      payload.length: 10.0, payload.width: 2.8, load_cases.AW0: 0, load_cases.AW1: 20, load_cases.AW2: 90,
+      load_cases.AW3: 159}
   scenarios:
-    sha256: 88b3caa8785a2fc5a50ffaa3129218378f0d7298c9964936b37f7f39f27a735c
+    sha256: 10963b6821666f824558ede86c72d90c561b4fa08b9490fa4112d788246f7d17
     values: {simulation.duration: 20.0, simulation.time_step: 0.001, simulation.lead_in: 5.0, scenarios.S1.title: 'Good
         track, empty car', scenarios.S1.track: good, scenarios.S1.load_case: AW0, scenarios.S1.speed_kmh: 30,
       scenarios.S1.vertical.amplitude: 0.003, scenarios.S1.vertical.wavelength: 12.0, scenarios.S1.lateral.amplitude: 0.002,

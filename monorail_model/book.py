@@ -147,14 +147,19 @@ def glue_number(name: str, value, sig: int = 4) -> None:
 
 
 def provenance_table(vehicle: Vehicle, provenance_file=None) -> pd.DataFrame:
-    """Every parameter of the vehicle with unit, meaning, value, status and rationale."""
+    """Every parameter of the vehicle with unit, meaning, value, status and rationale (of a
+    pair of alternative keys, the one the file gives)."""
     prov = read_yaml(resolve(provenance_file or "data/vehicles/reference.provenance.yaml"))["groups"]
     reference = is_reference(vehicle)
     rows = []
     for key, kind, unit, meaning in schema_rows(SCHEMA):
-        value = vehicle.data
-        for part in key.split("."):
-            value = value[part]
+        *parents, leaf = key.split(".")
+        node = vehicle.data
+        for part in parents:
+            node = node[part]
+        if leaf not in node:                 # the other key of an alternative pair
+            continue
+        value = node[leaf]
         match = max((p for p in prov if key == p or key.startswith(p + ".")), key=len, default=None)
         status, why = (prov[match]["status"], prov[match]["rationale"]) if match else ("", "")
         if not reference:

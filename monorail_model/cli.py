@@ -99,7 +99,7 @@ def cmd_simulate(args, progress) -> int:
     progress.phase(f"checking {args.vehicle} and {args.scenarios}")
     scenario, model, track, dt, duration = prepare_scenario(
         args.vehicle, args.scenario, dt, duration, args.scenarios, names=("--dt", "--duration"),
-        geometric_stiffness=not args.thesis_model)
+        geometric_stiffness=not args.thesis_model, side_slip=args.side_slip)
     progress.log(f"the {model.description}")
     out = check_out_folder(args.out or f"results/{scenario.name}")
     est = run_size(model, duration, dt, decimate)
@@ -274,6 +274,42 @@ def cmd_optimise(args, progress) -> int:
     return 0
 
 
+def cmd_stability(args, progress) -> int:
+    from .model import build_model
+    from .output import check_out_folder, out_folder, save_figure, write_csv, write_text
+    from .stability import critical_speed, stability_sweep
+    from .vehicle import load_vehicle
+
+    speeds = grid(args.speeds, "--speeds", "speed_kmh", "km/h")
+    out = check_out_folder(args.out)
+    progress.phase(f"checking {args.vehicle}")
+    vehicle = load_vehicle(args.vehicle)
+    model = build_model(vehicle, args.load_case, geometric_stiffness=not args.thesis_model)
+    progress.phase(f"modes at {len(speeds)} speeds")
+    sweep = stability_sweep(vehicle, args.load_case, speeds, geometric_stiffness=not args.thesis_model,
+                            progress=progress.bar(len(speeds), "speed"))
+    progress.phase(f"critical speed between {speeds.min():g} and {speeds.max():g} km/h")
+    crit = critical_speed(vehicle, args.load_case, (speeds.min(), speeds.max()),
+                          geometric_stiffness=not args.thesis_model)
+    import matplotlib
+    matplotlib.use("Agg")
+    from .plots import plot_stability
+    fig = plot_stability(sweep)
+    fig.suptitle(f"{vehicle.name}, {args.load_case}: damping with tyre side slip", fontsize=10)
+    wide = sweep.pivot(index="speed [km/h]", columns="mode", values="damping ratio")
+    wide.columns = [f"mode {j}: {sweep.label[sweep['mode'] == j].iloc[0]}" for j in wide.columns]
+    text = f"{args.load_case} ({model.description} and tyre side slip): {crit.statement}"
+    with out_folder(out) as folder:
+        progress.phase(f"writing to {folder}/")
+        write_csv(sweep, folder / "modes_vs_speed.csv", index=False)
+        write_csv(wide, folder / "damping_vs_speed.csv")
+        write_text(folder / "critical_speed.txt", text + "\n")
+        save_figure(fig, folder / "damping_vs_speed.png", dpi=120)
+    print(text)
+    print(f"files in {out}/")
+    return 0
+
+
 class Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
     """Help with the defaults shown and the descriptions as written."""
 
@@ -320,6 +356,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--decimate", help="write every N-th step of the histories (default 1: all)")
     sim.add_argument("--max-output", default="1GB", help="largest time_histories.csv to write")
     sim.add_argument("--thesis-model", **thesis)
+    sim.add_argument("--side-slip", action="store_true",
+                     help="the tyres' side slip at the scenario's speed (default: none)")
     sim.add_argument("--quiet", **quiet)
 
     chk = command("check", cmd_check, "validate a vehicle and scenarios file and build every load case",
@@ -362,6 +400,19 @@ def build_parser() -> argparse.ArgumentParser:
     op.add_argument("--speed", default="60", help="speed in km/h")
     op.add_argument("--sweep", default="0", help="grid points per air-spring parameter (0: no sweep)")
     study(op, "results/optimise")
+
+    st = command("stability", cmd_stability, "damping of every mode against speed with tyre side slip",
+                 "The modes of the car with its tyres' side slip at each speed (state-space "
+                 "eigenvalues, each mode named by the car's mode without side slip), and the "
+                 "critical speed by bisection to 0.1 km/h, or the statement that the car is stable "
+                 "in the range; writes modes_vs_speed.csv, damping_vs_speed.csv, "
+                 "damping_vs_speed.png and critical_speed.txt.")
+    inputs(st, scenarios=False)
+    st.add_argument("--load-case", default="AW2", help="load case of the vehicle file")
+    st.add_argument("--speeds", default="5:150:30", help="speeds in km/h as start:stop:count")
+    st.add_argument("--out", default="results/stability", help="output folder")
+    st.add_argument("--thesis-model", **thesis)
+    st.add_argument("--quiet", **quiet)
     return parser
 
 

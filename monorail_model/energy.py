@@ -10,9 +10,11 @@ from scipy.integrate import cumulative_trapezoid
 def energy_balance(result) -> pd.DataFrame:
     """Columns (J): ``work`` done by the track so far, ``dissipated`` in the dampers so far,
     ``kinetic``, ``elastic`` (the springs' k delta^2 / 2), ``geometric`` (gravity acting
-    through the preloads, x^T K_g x / 2; zero in the thesis model) and ``residual`` = work -
-    dissipated - (kinetic + elastic + geometric gained since t = 0). Power in:
-    sum_k -(k delta + c delta') r'_k; dissipation: c delta'^2."""
+    through the preloads, x^T K_g x / 2; zero in the thesis model), ``side_slip`` (the work
+    done against the tyres' side-slip forces so far, q'^T (C_s q' + K_s q) integrated; zero
+    without side slip) and ``residual`` = work - dissipated - side_slip - (kinetic + elastic
+    + geometric gained since t = 0). Power in: sum_k -(k delta + c delta') r'_k;
+    dissipation: c delta'^2."""
     track, model = result.track, result.model
     r, rd = result.r, result.rd
     delta = result.x @ track.B - r
@@ -28,9 +30,16 @@ def energy_balance(result) -> pd.DataFrame:
     elastic = 0.5 * (track.k * delta**2).sum(1) + 0.5 * (k_int * d_int**2).sum(1)
     Kg = model.K_geometric if model.K_geometric is not None else np.zeros_like(model.K)
     geometric = 0.5 * np.einsum("ni,ij,nj->n", result.x, Kg, result.x)
+    if model.speed is not None:
+        slip_power = np.einsum("ni,ij,nj->n", result.v, model.C_side_slip, result.v) + \
+            np.einsum("ni,ij,nj->n", result.v, model.K_side_slip, result.x)
+    else:
+        slip_power = np.zeros(result.t.size)
+    side_slip = cumulative_trapezoid(slip_power, result.t, initial=0.0)
     work = cumulative_trapezoid(power_in, result.t, initial=0.0)
     dissipated = cumulative_trapezoid(dissipation, result.t, initial=0.0)
     energy = kinetic + elastic + geometric
     return pd.DataFrame({"t": result.t, "work": work, "dissipated": dissipated,
                          "kinetic": kinetic, "elastic": elastic, "geometric": geometric,
-                         "residual": work - dissipated - (energy - energy[0])})
+                         "side_slip": side_slip,
+                         "residual": work - dissipated - side_slip - (energy - energy[0])})

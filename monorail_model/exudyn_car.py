@@ -19,6 +19,19 @@ beam-face contact (``geometry.*_contact_half_width`` when the file has it) and c
 file's mounting preload (``suspension.*.preload``, left and right pressed against the beam);
 an ``anti_roll_bar`` with ``roll_stiffness > 0`` is a torsion spring between the roll angles.
 
+At a forward speed V (the bodies do not move forward; V is prescribed), every rolling contact
+(running tyre, guide and stabilizing wheel) adds its side-slip force on its bogie at the
+contact point P, a ``LoadForceVector`` whose user function evaluates the exact law
+``F = -C_alpha alpha n`` from the bogie's current state: ``n`` the slip direction, across the
+rolling direction in the rolling plane (global y for a running tyre on the beam top, global z
+for a wheel on a vertical beam face), ``alpha = (v_P . n) / V - (R e_x) . n`` with ``v_P``
+the velocity of the bogie's material point at P and ``R e_x`` the bogie's x axis (rolling
+direction). ``C_alpha`` (N/rad) is the file's ``suspension.<contact>.cornering_stiffness``,
+or its ``cornering_coefficient`` (1/rad) times the contact's static normal load (the
+compression of its static force with gravity: a running tyre's weight share, a wheel's
+mounting preload). Exudyn linearises these loads only by system-wide numerical
+differentiation (``linearised_matrices(..., method="system")``).
+
 Nothing of ``monorail_model``'s kinematics (no kinematic rows, no matrices, no element or body
 tables) is used here; the comparison with the package is in ``tests/test_exudyn.py`` and the
 chapter "Validation against an independent engine".
@@ -37,7 +50,7 @@ import exudyn as exu
 from exudyn.itemInterface import (MarkerBodyMass, MarkerBodyPosition, MarkerNodeCoordinate,
                                   NodePointGround, NodeRigidBodyRxyz, ObjectConnectorCartesianSpringDamper,
                                   ObjectConnectorCoordinate, ObjectConnectorCoordinateSpringDamper, ObjectGround, ObjectRigidBody,
-                                  LoadMassProportional)
+                                  LoadForceVector, LoadMassProportional)
 
 BODIES = ("car", "front", "rear")
 MOTIONS = ("y", "z", "roll", "pitch", "yaw")
@@ -45,6 +58,8 @@ DOF_NAMES = tuple(f"{b}_{m}" for b in BODIES for m in MOTIONS)
 #: node coordinates of an Rxyz node: ux, uy, uz, rot_x, rot_y, rot_z; the package keeps 1..5
 LOCAL_DOF = (1, 2, 3, 4, 5)
 AXES = {"x": 0, "y": 1, "z": 2}
+#: rolling contacts: (normal axis, side-slip axis) in global coordinates; rolling along x
+CONTACTS = {"running_tyre": (2, 1), "guide_wheel": (1, 2), "stabilizing_wheel": (1, 2)}
 
 
 def read_vehicle(vehicle_file) -> dict:
@@ -177,7 +192,42 @@ def closed_form_preloads(bodies: dict, elements: list, gravity: float) -> None:
     set_offsets(elements)
 
 
-def build_exudyn_car(vehicle_file, load_case="AW0", gravity=True, preload="closed_form"):
+def normal_load(e) -> float:
+    """Static normal load (N, compression, >= 0) of a rolling contact from its static force
+    on the bogie: the beam top pushes a running tyre up (+z), a beam face a left wheel to
+    +y and a right wheel to -y."""
+    normal, _ = CONTACTS[e["type"]]
+    f = e["force"][normal] * (1.0 if normal == 2 else e["side"])
+    return max(float(f), 0.0)
+
+
+def cornering_stiffness(veh: dict, e, load: float) -> float:
+    """C_alpha (N/rad) of a rolling contact: ``suspension.<type>.cornering_stiffness``, or
+    ``cornering_coefficient`` (1/rad) times its static normal load ``load`` (N)."""
+    law = veh["suspension"][e["type"]]
+    if "cornering_stiffness" in law:
+        return float(law["cornering_stiffness"])
+    return float(law["cornering_coefficient"]) * load
+
+
+def set_cornering(veh: dict, vehicle_file, load_case, bodies, elements, gravity, preload) -> None:
+    """Write ``normal_load`` (N) and ``cornering`` (C_alpha, N/rad) into every rolling
+    contact's element, from its static force with gravity: its ``force`` if ``gravity``,
+    otherwise computed here on a copy by the same ``preload`` method."""
+    loaded = elements
+    if not gravity:
+        loaded = [dict(e) for e in elements]
+        if preload == "static_solve":
+            _preloads_by_static_solve(vehicle_file, load_case, bodies, loaded)
+        else:
+            closed_form_preloads(bodies, loaded, float(veh["gravity"]))
+    for e, el in zip(elements, loaded):
+        if e["type"] in CONTACTS:
+            e["normal_load"] = normal_load(el)
+            e["cornering"] = cornering_stiffness(veh, e, e["normal_load"])
+
+
+def build_exudyn_car(vehicle_file, load_case="AW0", gravity=True, preload="closed_form", speed=None):
     """Exudyn model of the car at a load case, in the levelled reference configuration.
 
     Parameters
@@ -191,7 +241,11 @@ def build_exudyn_car(vehicle_file, load_case="AW0", gravity=True, preload="close
     preload : ``"closed_form"`` (the symmetric car's 1/8 and 1/4 weight shares, plus the
         wheels' mounting preloads) or ``"static_solve"`` (a first static solve whose springs
         carry only the mounting preloads; each element's force in that sagged state becomes
-        its preload at the reference geometry). Ignored without gravity.
+        its preload at the reference geometry). Without gravity used only for the normal
+        loads of ``speed``.
+    speed : forward speed V (m/s, > 0) for the rolling contacts' side-slip loads (see the
+        module docstring; their ``C_alpha`` from the static normal loads with gravity, also
+        when ``gravity`` is False), or None (default): no side slip.
 
     Returns
     -------
@@ -199,8 +253,12 @@ def build_exudyn_car(vehicle_file, load_case="AW0", gravity=True, preload="close
     holds ``nodes`` (body -> node index), ``dof_index`` (15 global ODE2 indices in the
     package's DOF order), ``x_index`` (the three locked surge coordinates), ``elements`` (the
     element dicts with their ``object`` index, ``offset`` and ``force``), ``bodies``,
-    ``gravity`` (m/s^2, 0 without gravity), ``passengers``.
+    ``gravity`` (m/s^2, 0 without gravity), ``passengers``, ``speed`` (m/s or None) and
+    ``loads`` (the side-slip load indices); at speed each contact's element holds
+    ``normal_load`` (N) and ``cornering`` (C_alpha, N/rad).
     """
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed must be a positive number of m/s, not {speed!r}")
     veh = read_vehicle(vehicle_file)
     n_pass = passengers_of(veh, load_case)
     g = float(veh["gravity"]) if gravity else 0.0
@@ -216,12 +274,34 @@ def build_exudyn_car(vehicle_file, load_case="AW0", gravity=True, preload="close
         for e in elements:
             e["force"] = np.zeros(3)
         set_offsets(elements)
-    SC, mbs, info = _assemble(bodies, elements, g)
-    info.update(passengers=n_pass, load_case=load_case, vehicle_file=str(vehicle_file))
+    if speed is not None:
+        set_cornering(veh, vehicle_file, load_case, bodies, elements, gravity, preload)
+    SC, mbs, info = _assemble(bodies, elements, g, speed)
+    info.update(passengers=n_pass, load_case=load_case, vehicle_file=str(vehicle_file), speed=speed)
     return (SC, mbs), info
 
 
-def _assemble(bodies, elements, g):
+def side_slip_load(mbs, marker, node, slip_axis, cornering, speed):
+    """A ``LoadForceVector`` on ``marker`` (a bogie's material point at the contact) whose
+    user function gives the side-slip force ``-C_alpha alpha`` (N) along global axis
+    ``slip_axis``, ``alpha = v_P[slip_axis] / V - (R e_x)[slip_axis]`` (rad), from the
+    current velocity of the marker and rotation matrix of the bogie's ``node``."""
+    current = exu.ConfigurationType.Current
+    velocity, rotation = exu.OutputVariableType.Velocity, exu.OutputVariableType.RotationMatrix
+
+    def force(mbs_, t, load_vector):
+        v = mbs_.GetMarkerOutput(marker, velocity, configuration=current)
+        R = mbs_.GetNodeOutput(node, rotation, configuration=current)   # 3 x 3, row-major
+        alpha = v[slip_axis] / speed - R[3 * slip_axis]                 # (R e_x)_n = R[n, 0]
+        f = [0.0, 0.0, 0.0]
+        f[slip_axis] = -cornering * alpha
+        return f
+
+    return mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=[0.0, 0.0, 0.0],
+                                       bodyFixed=False, loadVectorUserFunction=force))
+
+
+def _assemble(bodies, elements, g, speed=None):
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
     ground = mbs.AddObject(ObjectGround(referencePosition=[0.0, 0.0, 0.0]))
@@ -249,6 +329,7 @@ def _assemble(bodies, elements, g):
         return mbs.AddMarker(MarkerBodyPosition(bodyNumber=objects[body],
                                                 localPosition=[p - c for p, c in zip(point, cg)]))
 
+    loads = []
     for e in elements:
         if e["type"] == "anti_roll_bar":      # torsion spring on the roll angles (no preload)
             r0 = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=nodes[e["body0"]], coordinate=3))
@@ -260,6 +341,10 @@ def _assemble(bodies, elements, g):
         e["object"] = mbs.AddObject(ObjectConnectorCartesianSpringDamper(
             markerNumbers=[m0, m1], stiffness=e["stiffness"], damping=e["damping"],
             offset=list(e["offset"])))
+        if speed is not None and e["type"] in CONTACTS:     # body0 is the ground, body1 a bogie
+            e["load"] = side_slip_load(mbs, m1, nodes[e["body1"]], CONTACTS[e["type"]][1],
+                                       e["cornering"], float(speed))
+            loads.append(e["load"])
     mbs.Assemble()
     dof_index, x_index = [], []
     for name in BODIES:
@@ -267,7 +352,8 @@ def _assemble(bodies, elements, g):
         dof_index += [i0 + j for j in LOCAL_DOF]
         x_index.append(i0)
     info = dict(nodes=nodes, objects=objects, dof_index=np.array(dof_index),
-                x_index=np.array(x_index), elements=elements, bodies=bodies, gravity=g)
+                x_index=np.array(x_index), elements=elements, bodies=bodies, gravity=g,
+                loads=loads)
     return SC, mbs, info
 
 
@@ -287,7 +373,7 @@ def _preloads_by_static_solve(vehicle_file, load_case, bodies, elements):
     set_offsets(elements)
 
 
-def _settings(numerical=False, relative_epsilon=1e-6):
+def _settings(numerical=False, relative_epsilon=1e-6, system_wide=False):
     ss = exu.SimulationSettings()
     ss.staticSolver.verboseMode = 0
     ss.solution.file.write = False                     # no solution file in the working folder
@@ -297,6 +383,7 @@ def _settings(numerical=False, relative_epsilon=1e-6):
         nd.forODE2 = True
         nd.forODE2Connectors = True
         nd.relativeEpsilon = relative_epsilon
+        nd.doSystemWideDifferentiation = system_wide
     return ss
 
 
@@ -326,9 +413,18 @@ def linearised_matrices(mbs, info, method="analytic", relative_epsilon=1e-6, sta
     ``"static"`` (the state of a fresh static solve, copied into the initial state).
     ``method``: ``"analytic"`` (Exudyn's default: analytic connector Jacobians including the
     marker-Jacobian derivative, i.e. the preload term; numerical differences only where an
-    item has no analytic Jacobian) or ``"numerical"`` (``forODE2`` and ``forODE2Connectors``:
-    everything by forward differences with ``relative_epsilon``; 1e-6 is about optimal here,
-    round-off of the global marker positions spoils smaller ones).
+    item has no analytic Jacobian), ``"numerical"`` (``forODE2`` and ``forODE2Connectors``:
+    every object's Jacobian by forward differences with ``relative_epsilon``; 1e-6 is about
+    optimal here, round-off of the global marker positions spoils smaller ones) or
+    ``"system"`` (as ``"numerical"`` plus ``doSystemWideDifferentiation``: forward
+    differences of the whole ODE2 right-hand side, loads included). Only ``"system"`` sees
+    the side-slip loads of a model built with ``speed`` (a load user function's dependence
+    on the state is in no object Jacobian: the other two methods drop it without a word, and
+    ``staticSolver.computeLoadsJacobian`` with ``AddODE2LoadDependencies`` does not reach
+    ``ComputeLinearizedSystem`` either).
+    The perturbation of a coordinate (and a velocity) is ``relative_epsilon`` times
+    ``max(|value|, minimumCoordinateSize = 0.01)``, i.e. 1e-2 ``relative_epsilon`` m, rad,
+    m/s, rad/s about the reference.
 
     The surge coordinates, held at zero by their coordinate constraints, are removed (their
     rows and columns), leaving Tait-Bryan x-y-z angles that linearise to roll, pitch, yaw.
@@ -338,7 +434,10 @@ def linearised_matrices(mbs, info, method="analytic", relative_epsilon=1e-6, sta
         mbs.systemData.SetODE2Coordinates(list(q), configuration=exu.ConfigurationType.Initial)
     elif state != "reference":
         raise ValueError(state)
-    M, K, C = mbs.ComputeLinearizedSystem(_settings(method == "numerical", relative_epsilon))
+    if method not in ("analytic", "numerical", "system"):
+        raise ValueError(f"method must be 'analytic', 'numerical' or 'system', not {method!r}")
+    M, K, C = mbs.ComputeLinearizedSystem(_settings(method != "analytic", relative_epsilon,
+                                                    system_wide=method == "system"))
     idx = info["dof_index"]
     sel = np.ix_(idx, idx)
     return np.asarray(M)[sel], np.asarray(C)[sel], np.asarray(K)[sel]

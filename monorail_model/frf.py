@@ -20,7 +20,7 @@ import numpy as np
 
 from .comfort import float_or_array
 from .model import Model, point_row
-from .track import TrackInput, ZeroProfile
+from .track import TrackInput, ZeroProfile, check_model_speed
 from .vehicle import InputError
 
 DIRECTIONS = ("vertical", "lateral")
@@ -129,6 +129,7 @@ def response_frfs(model: Model, speed, frequencies_hz, K=None, C=None) -> dict:
     n_f) in Hz, ``speed`` (m/s) broadcasting against it, and stiffness and damping ``K``,
     ``C`` (..., 15 x 15, default the model's) broadcasting against its leading axes."""
     v = np.asarray(speed, float)
+    check_model_speed(model, v)
     if not np.all(v > 0):
         raise InputError(f"speed = {speed!r} must be positive")
     f = np.atleast_1d(np.asarray(frequencies_hz, float))

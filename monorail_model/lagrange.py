@@ -60,6 +60,11 @@ class Derivation:
     K: sp.Matrix
     Kr: sp.Matrix      # 15 x n_contacts: generalized force per unit track displacement
     Cr: sp.Matrix      # 15 x n_contacts: generalized force per unit track velocity
+    speed: sp.Symbol = None        # V, the forward speed (m/s)
+    slip_symbols: list = None      # per element: its cornering stiffness C_alpha, or None
+    slip_forces: list = None       # per element: its exact side-slip force F (N), or None
+    Cs: sp.Matrix = None           # side-slip damping (with 1/V)
+    Ks: sp.Matrix = None           # side-slip stiffness (not symmetric)
 
     @functools.cached_property
     def equations(self) -> list:
@@ -132,16 +137,23 @@ def _derive(layout: tuple) -> Derivation:
     T = sum(body.kinetic_energy(N) for body in bodies)
     V = sum(g * body_symbols[b][0] * (body_symbols[b][5] + q[5 * j + 1]) for j, b in enumerate(BODIES))
 
-    def displacement(body, point_xyz, axis_vec):
-        """Displacement along a frame axis of the material point of ``body`` that sits at
-        ``point_xyz`` in the reference configuration (exact, finite rotations)."""
+    def material_point(body, point_xyz):
+        """The point of ``body`` that sits at ``point_xyz`` in the reference configuration."""
         m, Ix, Iy, Iz, X, Z = body_symbols[body]
         B, G = frames[body], cgs[body]
         x, y, z = point_xyz
-        P = G.locatenew("P", (x - X) * B.x + y * B.y + (z - Z) * B.z)
-        return (P.pos_from(O) - (x * N.x + y * N.y + z * N.z)).dot(axis_vec)
+        return G.locatenew("P", (x - X) * B.x + y * B.y + (z - Z) * B.z)
+
+    def displacement(body, point_xyz, axis_vec):
+        """Displacement along a frame axis of the material point of ``body`` that sits at
+        ``point_xyz`` in the reference configuration (exact, finite rotations)."""
+        x, y, z = point_xyz
+        return (material_point(body, point_xyz).pos_from(O) - (x * N.x + y * N.y + z * N.z)).dot(axis_vec)
 
     axes = {"x": N.x, "y": N.y, "z": N.z}
+    slip_direction = {"z": N.y, "y": N.z}      # across the rolling direction, in the contact plane
+    speed = sp.Symbol("V", positive=True)
+    slip_symbols, slip_forces, slip_terms = [], [], []   # slip_terms: (body, F, v_P . n)
     element_symbols, preload_symbols, r, D = [], [], [], sp.Integer(0)
     element_energy = []  # per element: (bodies it joins, its V term, its D term)
     counters = {}
@@ -169,6 +181,17 @@ def _derive(layout: tuple) -> Derivation:
         V += v_e
         D += d_e
         element_energy.append(({body_a, body_b}, v_e, d_e))
+        if body_b == "track" and axis in slip_direction:
+            n = slip_direction[axis]
+            c_alpha = sp.Symbol(f"C_{tag}{counters[tag]}", real=True)
+            v_n = material_point(body_a, (x, y, z)).pos_from(O).dt(N).dot(n)
+            force = -c_alpha * (v_n / speed - frames[body_a].x.dot(n))
+            slip_symbols.append(c_alpha)
+            slip_forces.append(force)
+            slip_terms.append((body_a, force, v_n))
+        else:
+            slip_symbols.append(None)
+            slip_forces.append(None)
 
     # Lagrange's equation for each coordinate, then linearisation about q = q' = r = 0.
     # T is a sum over bodies and V, D sums over elements, so the equation of a coordinate
@@ -181,7 +204,11 @@ def _derive(layout: tuple) -> Derivation:
     # eps = 0 (the constant gravity term, balanced by the static preload, drops out).
     eps = sp.Symbol("epsilon")
     scale = {v: eps * v for v in nq + nqd + nqdd + nr + nrd}
-    rows = {key: [] for key in ("M", "C", "K", "Kr", "Cr")}
+    rows = {key: [] for key in ("M", "C", "K", "Kr", "Cr", "Cs", "Ks")}
+
+    def linear(E):
+        return sp.expand(E.xreplace(scale).diff(eps).xreplace({eps: 0}))
+
     for j, name in enumerate(BODIES):
         Tj = plain(bodies[j].kinetic_energy(N))
         Vj = plain(sum((v for bs, v, _ in element_energy if name in bs), sp.Integer(0))
@@ -192,20 +219,26 @@ def _derive(layout: tuple) -> Derivation:
             dT_dqd = Tj.diff(nqd[i])
             ddt = sum(dT_dqd.diff(nq[l]) * nqd[l] + dT_dqd.diff(nqd[l]) * nqdd[l] for l in local)
             E = ddt - Tj.diff(nq[i]) + Vj.diff(nq[i]) + Dj.diff(nqd[i])
-            E1 = sp.expand(E.xreplace(scale).diff(eps).xreplace({eps: 0}))
+            E1 = linear(E)
             rows["M"].append([E1.coeff(v) for v in nqdd])
             rows["C"].append([E1.coeff(v) for v in nqd])
             rows["K"].append([E1.coeff(v) for v in nq])
             rows["Kr"].append([-E1.coeff(v) for v in nr])
             rows["Cr"].append([-E1.coeff(v) for v in nrd])
-    M, C, K, Kr, Cr = (sp.Matrix(rows[key]).applyfunc(sp.expand)
-                       for key in ("M", "C", "K", "Kr", "Cr"))
+            # minus the side-slip generalised force Q_i = F dv_n/dq'_i of the body's contacts
+            S1 = linear(sum((-plain(F) * plain(v_n).diff(nqd[i])
+                             for body, F, v_n in slip_terms if body == name), sp.Integer(0)))
+            rows["Cs"].append([S1.coeff(v) for v in nqd])
+            rows["Ks"].append([S1.coeff(v) for v in nq])
+    M, C, K, Kr, Cr, Cs, Ks = (sp.Matrix(rows[key]).applyfunc(sp.expand)
+                               for key in ("M", "C", "K", "Kr", "Cr", "Cs", "Ks"))
     return Derivation(q=q, r=r, body_symbols=body_symbols, element_symbols=element_symbols,
                       preload_symbols=preload_symbols, g=g, layout=layout, T=T, V=V, D=D,
                       T_bodies={b.name: b.kinetic_energy(N) for b in bodies},
                       V_elements=[v for _, v, _ in element_energy],
                       D_elements=[d for _, _, d in element_energy],
-                      M=M, C=C, K=K, Kr=Kr, Cr=Cr)
+                      M=M, C=C, K=K, Kr=Kr, Cr=Cr, speed=speed, slip_symbols=slip_symbols,
+                      slip_forces=slip_forces, Cs=Cs, Ks=Ks)
 
 
 class _Plain:
@@ -241,27 +274,38 @@ def parameter_values(derivation: Derivation, bodies, elements, gravity: float, t
 @functools.lru_cache(maxsize=8)
 def _lambdified(layout: tuple):
     d = _derive_cached(layout)
-    symbols = [d.g] + [s for b in BODIES for s in d.body_symbols[b]] + \
-        [s for es in d.element_symbols for s in es] + list(d.preload_symbols)
-    return symbols, sp.lambdify([symbols], [d.M, d.C, d.K, d.Kr, d.Cr], "numpy")
+    symbols = [d.g, d.speed] + [s for b in BODIES for s in d.body_symbols[b]] + \
+        [s for es in d.element_symbols for s in es] + list(d.preload_symbols) + \
+        [s for s in d.slip_symbols if s is not None]
+    return symbols, sp.lambdify([symbols], [d.M, d.C, d.K, d.Kr, d.Cr, d.Cs, d.Ks], "numpy")
 
 
-def numeric_matrices(bodies, elements, gravity: float, tension=None) -> dict:
+def numeric_matrices(bodies, elements, gravity: float, tension=None, speed=None) -> dict:
     """M, C, K, Kr, Cr (numpy) of the symbolic route for a body and element table, with the
-    elements' static tensions ``tension`` (N; None: the thesis model, no preload stiffness)."""
+    elements' static tensions ``tension`` (N; None: the thesis model, no preload stiffness)
+    and, at ``speed`` (m/s), the side slip of the cornering stiffnesses in the table's
+    ``cornering`` column (N/rad) in C and K (also returned alone as Cs, Ks)."""
     layout = _layout(elements)
     d = _derive_cached(layout)
     symbols, fn = _lambdified(layout)
     values = parameter_values(d, bodies, elements, gravity, tension)
-    out = fn([values[s] for s in symbols])
-    return dict(zip(("M", "C", "K", "Kr", "Cr"), (np.array(m, dtype=float) for m in out)))
+    values[d.speed] = 1.0 if speed is None else float(speed)
+    cornering = elements["cornering"] if speed is not None else np.zeros(len(elements))
+    values.update({s: float(c) for s, c in zip(d.slip_symbols, cornering) if s is not None})
+    out = dict(zip(("M", "C", "K", "Kr", "Cr", "Cs", "Ks"),
+                   (np.array(m, dtype=float) for m in fn([values[s] for s in symbols]))))
+    if speed is None:
+        del out["Cs"], out["Ks"]
+    else:
+        out["C"], out["K"] = out["C"] + out["Cs"], out["K"] + out["Ks"]
+    return out
 
 
 def model_matrices(model) -> dict:
     """The symbolic route's matrices for a :class:`~monorail_model.model.Model` (with its
-    static tensions when it is the complete model)."""
+    static tensions when it is the complete model, and its side slip at its speed)."""
     tension = model.static_tension if model.geometric_stiffness else None
-    return numeric_matrices(model.bodies, model.elements, model.gravity, tension)
+    return numeric_matrices(model.bodies, model.elements, model.gravity, tension, model.speed)
 
 
 
@@ -278,18 +322,23 @@ def compact_symbols(derivation: Derivation, elements, preload: bool = False) -> 
     none in the lateral and longitudinal air springs or an anti-roll bar (no lateral,
     longitudinal or roll load at rest).
 
+    Each contact's cornering stiffness becomes C_rt, C_gw or C_sw (N/rad; the same for every
+    tyre of a type in a symmetric car).
+
     Returns ``(subs, shared)`` where ``shared`` maps each shared symbol to its schema key."""
     S = {n: sp.Symbol(n, real=True) for n in (
         "a b b_g d_r d_s y_g y_sw z_g z_sw z_as h_c h_b m_c m_b I_xc I_yc I_zc I_xb I_yb I_zb "
         "k_rt c_rt k_gw c_gw k_sw c_sw k_asz c_asz k_asy c_asy k_asx k_arb "
-        "f_as f_rt P_gw P_sw").split()}
+        "f_as f_rt P_gw P_sw C_rt C_gw C_sw").split()}
     shared = {"a": "bogie.half_spacing", "b": "geometry.axle_half_wheelbase",
               "b_g": "geometry.guide_wheel_half_base", "d_r": "geometry.running_tyre_half_track",
               "d_s": "geometry.air_spring_half_span", "z_g": "geometry.guide_wheel_height",
               "y_g": "geometry.guide_wheel_contact_half_width",
               "y_sw": "geometry.stabilizing_wheel_contact_half_width",
               "z_sw": "geometry.stabilizing_wheel_height", "z_as": "geometry.air_spring_height",
-              "h_c": "loaded car-body CG height", "h_b": "bogie.cg_height"}
+              "h_c": "loaded car-body CG height", "h_b": "bogie.cg_height",
+              "C_rt": "cornering stiffness of a running tyre", "C_gw": "of a guide wheel",
+              "C_sw": "of a stabilizing wheel"}
     if preload:
         shared |= {"P_gw": "suspension.guide_wheel.preload",
                    "P_sw": "suspension.stabilizing_wheel.preload",
@@ -302,8 +351,8 @@ def compact_symbols(derivation: Derivation, elements, preload: bool = False) -> 
                      Iy: S["I_yc" if car else "I_yb"], Iz: S["I_zc" if car else "I_zb"],
                      X: 0 if car else (S["a"] if name == "front" else -S["a"]),
                      Z: S["h_c" if car else "h_b"]})
-    for (k, c, x, y, z), f0, e in zip(derivation.element_symbols, derivation.preload_symbols,
-                                      elements.itertuples()):
+    for (k, c, x, y, z), f0, c_alpha, e in zip(derivation.element_symbols, derivation.preload_symbols,
+                                               derivation.slip_symbols, elements.itertuples()):
         bogie, typ = e.name.split(".")[:2]
         xb = S["a"] if bogie == "front" else -S["a"]
         side = 1 if e.name.endswith(".L") else -1
@@ -327,6 +376,8 @@ def compact_symbols(derivation: Derivation, elements, preload: bool = False) -> 
             tension = S["f_as"] if axis == "z" else 0
         subs.update(dict(zip((k, c, x, y, z), vals)))
         subs[f0] = tension if preload else 0
+        if c_alpha is not None:
+            subs[c_alpha] = S[f"C_{_TAG[e.type]}"]
     return subs, shared
 
 

@@ -1,4 +1,8 @@
-"""Eigen analysis: undamped and damped modes, their pairing, labels and dt_crit."""
+"""Eigen analysis: undamped and damped modes, their pairing, labels and dt_crit.
+
+A model with tyre side slip (a speed) has a non-symmetric K: its modes come from the
+state-space eigenproblem alone, each named by the undamped mode of the same car without side
+slip that it resembles most (mass-weighted MAC); nothing symmetric (``eigh``) is used on it."""
 from __future__ import annotations
 
 import dataclasses
@@ -10,6 +14,7 @@ import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
 from .model import DOF_NAMES, MOTIONS, Model
+from .vehicle import InputError
 
 MOTION_WORDS = {"y": "sway", "z": "bounce", "roll": "roll", "pitch": "pitch", "yaw": "yaw"}
 
@@ -22,7 +27,14 @@ class ModalResult:
     undamped mode by the modal assurance criterion; ``labels``; ``summary`` table;
     ``dt_crit`` (s) = 2 / omega_max, the central-difference stability limit;
     ``eigenvalues`` (15 x 2, 1/s) the two state-space eigenvalues of each mode (Im > 0 first,
-    or the slower real one first) and ``overdamped`` (15,) True where they are real."""
+    or the slower real one first) and ``overdamped`` (15,) True where they are real.
+
+    For a non-symmetric model (``symmetric`` False), ``frequencies_hz`` is each state-space
+    mode's natural frequency sqrt(l1 l2) / 2 pi, ``mode_shapes`` the complex displacement
+    part of its eigenvector (the slower or Im l > 0 one; unit M-norm, largest component real
+    positive), ``energy`` from those shapes, and ``labels`` and ``mac`` those of the undamped
+    mode of the car without side slip that it is paired with (the MAC with the span of that
+    mode's degenerate twins, e.g. the front and rear bogies'); dt_crit from |eig(M^-1 K)|."""
 
     frequencies_hz: np.ndarray
     mode_shapes: np.ndarray
@@ -34,6 +46,7 @@ class ModalResult:
     dt_crit: float
     eigenvalues: np.ndarray
     overdamped: np.ndarray
+    symmetric: bool = True
 
     @property
     def summary(self) -> pd.DataFrame:
@@ -111,7 +124,7 @@ def state_modes(model: Model):
     displacements) against the undamped modes ``phi``: every oscillatory pair first, then
     the real eigenvalues left over go, one each, to the modes that took a real one."""
     M, C, K = model.M, model.C, model.K
-    _, phi = _undamped(model)
+    _, phi = _undamped(model if model.symmetric else model.at_speed(None))
     A = np.block([[np.zeros((15, 15)), np.eye(15)],
                   [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     lam, vec = scipy.linalg.eig(A)
@@ -134,18 +147,38 @@ def state_modes(model: Model):
 
 def _undamped(model: Model):
     """Undamped w (rad/s, ascending) and mass-normalised phi, largest component positive."""
+    require_symmetric(model, "undamped modes")
     w2, phi = scipy.linalg.eigh(model.K, model.M)
     phi = phi * np.sign(phi[np.argmax(np.abs(phi), axis=0), np.arange(15)])
     return np.sqrt(w2), phi
+
+
+def require_symmetric(model: Model, what: str) -> None:
+    """Refuse a non-symmetric model (side slip) where ``what`` needs a symmetric K."""
+    if not model.symmetric:
+        raise InputError(f"{what} need a symmetric stiffness matrix; this is the "
+                         f"{model.description}: use model.at_speed(None) for the car without side slip")
+
+
+def subspace_mac(phi: np.ndarray, w: np.ndarray, shapes: np.ndarray, M: np.ndarray, rtol=1e-3) -> np.ndarray:
+    """For each column j of ``shapes`` (complex), the share of its mass-weighted norm in the
+    span of undamped mode j and its degenerate twins (|w_i - w_j| <= rtol w_j)."""
+    wM = np.sqrt(np.diag(M))[:, None]
+    basis, v = wM * phi, wM * shapes
+    out = np.empty(shapes.shape[1])
+    for j in range(shapes.shape[1]):
+        Q = np.linalg.qr(basis[:, np.abs(w - w[j]) <= rtol * w[j]])[0]
+        out[j] = np.sum(np.abs(Q.T @ v[:, j]) ** 2) / np.sum(np.abs(v[:, j]) ** 2)
+    return out
 
 
 def modal_analysis(model: Model) -> ModalResult:
     """Undamped modes from K phi = w^2 M phi; damped modes from the state-space eigenproblem
     (:func:`state_modes`). A mode's two eigenvalues l1, l2 give zeta = -(l1 + l2) /
     (2 sqrt(l1 l2)): -Re(l)/|l| for a conjugate pair, >= 1 for a real (overdamped) pair,
-    whose damped frequency is 0."""
+    whose damped frequency is 0. A non-symmetric model (side slip): see :class:`ModalResult`."""
     M = model.M
-    w, phi = _undamped(model)
+    w, phi = _undamped(model if model.symmetric else model.at_speed(None))
     energy = (np.diag(M)[:, None] * phi**2).T
     energy /= energy.sum(1, keepdims=True)
     lam, vec, mode_of = state_modes(model)
@@ -159,20 +192,30 @@ def modal_analysis(model: Model) -> ModalResult:
         pairs[j] = lam[r]
         macs[j] = score[j, r].min()
     overdamped = pairs[:, 0].imag == 0
-    zeta = np.where(overdamped, -pairs.sum(1).real / (2 * np.sqrt(np.prod(pairs, 1).real)),
+    product = np.prod(pairs, 1).real
+    zeta = np.where(overdamped, -pairs.sum(1).real / (2 * np.sqrt(np.abs(product))),
                     -pairs[:, 0].real / np.abs(pairs[:, 0]))
+    labels = [label_mode(energy[j], phi[:, j]) for j in range(15)]
+    if model.symmetric:
+        return ModalResult(
+            frequencies_hz=w / (2 * np.pi), mode_shapes=phi,
+            damped_frequencies_hz=pairs[:, 0].imag / (2 * np.pi), damping_ratios=zeta,
+            labels=labels, mac=macs, energy=energy, dt_crit=2.0 / w.max(),
+            eigenvalues=pairs, overdamped=overdamped)
+    shapes = np.empty((15, 15), complex)
+    for j in range(15):
+        r = np.flatnonzero(mode_of == j)
+        v = vec[:15, r[np.lexsort((-lam[r].real, -lam[r].imag))[0]]]
+        v = v * np.exp(-1j * np.angle(v[np.argmax(np.abs(v))]))
+        shapes[:, j] = v / np.sqrt(np.real(v.conj() @ M @ v))
+    energy = (np.diag(M)[:, None] * np.abs(shapes) ** 2).T
+    energy /= energy.sum(1, keepdims=True)
+    w2_max = np.abs(scipy.linalg.eigvals(model.K, M)).max()
     return ModalResult(
-        frequencies_hz=w / (2 * np.pi),
-        mode_shapes=phi,
-        damped_frequencies_hz=pairs[:, 0].imag / (2 * np.pi),
-        damping_ratios=zeta,
-        labels=[label_mode(energy[j], phi[:, j]) for j in range(15)],
-        mac=macs,
-        energy=energy,
-        dt_crit=2.0 / w.max(),
-        eigenvalues=pairs,
-        overdamped=overdamped,
-    )
+        frequencies_hz=np.sqrt(np.abs(product)) / (2 * np.pi), mode_shapes=shapes,
+        damped_frequencies_hz=pairs[:, 0].imag / (2 * np.pi), damping_ratios=zeta,
+        labels=labels, mac=subspace_mac(phi, w, shapes, M), energy=energy,
+        dt_crit=2.0 / np.sqrt(w2_max), eigenvalues=pairs, overdamped=overdamped, symmetric=False)
 
 
 def nearest_mode(result: ModalResult, frequency_hz: float, dof: int | None = None,
@@ -187,6 +230,7 @@ def nearest_mode(result: ModalResult, frequency_hz: float, dof: int | None = Non
 def proportional_damping(model: Model, result: ModalResult | None = None) -> np.ndarray:
     """C_p = M Phi diag(phi_j^T C phi_j) Phi^T M (N s/m): C with the couplings between
     undamped modes dropped (its modal-diagonal part), so Phi^T C_p Phi is diagonal."""
+    require_symmetric(model, "proportional damping and its undamped modes")
     phi = (modal_analysis(model) if result is None else result).mode_shapes
     return model.M @ phi @ np.diag(np.diag(phi.T @ model.C @ phi)) @ phi.T @ model.M
 
@@ -200,6 +244,7 @@ def frequency_shift(model: Model, result: ModalResult | None = None) -> pd.DataF
     f_n sqrt(1 - zeta_p^2) <= f_n. With the full, non-proportional C the damping couples
     the undamped modes, and f_d can exceed f_n (``f_d > f_n``); the coupling terms,
     not the diagonal ones, shift it up."""
+    require_symmetric(model, "the damped-against-undamped frequency shift")
     result = modal_analysis(model) if result is None else result
     lam = result.eigenvalues[:, 0]
     residual = []

@@ -8,18 +8,26 @@ stiffness ``K_g = sum f0 H``: each element's static tension f0 (from the statica
 indeterminate gravity solution, plus the wheels' mounting preload) times the Hessian H of
 its exact (finite-rotation) elongation. The Lagrange route in :mod:`.lagrange` derives the
 same matrices independently.
+
+At a speed V, each rolling contact adds its side-slip force F = -C_alpha alpha across its
+rolling direction (book/specification.md, "Tyre side slip"): alpha = a q'/V - h q, with a the
+row of the contact's displacement across its rolling direction (y for a running tyre, z for a
+guide or stabilizing wheel) and h q the component of the bogie's rolling direction (its x
+axis) along it (yaw, or minus pitch). Hence C gains sum C_alpha a a^T / V and K the
+non-symmetric sum -C_alpha a h^T.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 import scipy.linalg
 
-from .limits import check_count
+from .limits import check_count, check_range
 from .loader import show
-from .vehicle import InputError, Vehicle, load_vehicle
+from .vehicle import InputError, Vehicle, check_number, load_vehicle
 
 BODIES = ("car", "front", "rear")
 MOTIONS = ("y", "z", "roll", "pitch", "yaw")
@@ -28,6 +36,8 @@ DOF_UNITS = tuple("rad" if m in ("roll", "pitch", "yaw") else "m" for b in BODIE
 CONTACT_TYPES = ("running_tyre", "guide_wheel", "stabilizing_wheel")
 LATERAL_WHEELS = ("guide_wheel", "stabilizing_wheel")
 AXES = ("x", "y", "z", "roll")      # an element acts along a frame axis, or about x (a torsion bar)
+#: a contact's side-slip direction: across its rolling direction (x), in its rolling plane
+SLIP_AXIS = {"z": "y", "y": "z"}
 
 
 def dof_index(name: str) -> int:
@@ -77,7 +87,9 @@ def element_table(vehicle: Vehicle) -> pd.DataFrame:
     gravity).
 
     ``body_b`` is ``"track"`` for the contacts; ``input`` says which irregularity drives a
-    contact; ``side`` is +1 left, -1 right. Guide and stabilizing wheels act at their
+    contact; ``side`` is +1 left, -1 right; a contact's side-slip law is
+    ``cornering_stiffness`` (N/rad) or ``cornering_coefficient`` (1/rad, times its static
+    normal load), the other NaN (both 0 for the suspension). Guide and stabilizing wheels act at their
     contact on the beam face; an anti-roll bar (axis ``roll``, only when its stiffness is
     not zero) joins the car body's and a bogie's roll.
     """
@@ -86,8 +98,11 @@ def element_table(vehicle: Vehicle) -> pd.DataFrame:
     rows = []
 
     def add(name, typ, body_a, body_b, x, y, z, axis, k, c, inp, side, preload=0.0):
+        law = s.get(typ, {}) if body_b == "track" else {}
         rows.append(dict(name=name, type=typ, body_a=body_a, body_b=body_b, x=x, y=y, z=z,
-                         axis=axis, k=k, c=c, input=inp, side=side, preload=preload))
+                         axis=axis, k=k, c=c, input=inp, side=side, preload=preload,
+                         cornering_stiffness=law.get("cornering_stiffness", np.nan if law else 0.0),
+                         cornering_coefficient=law.get("cornering_coefficient", np.nan if law else 0.0)))
 
     for bogie, xb in (("front", vehicle["bogie"]["half_spacing"]),
                       ("rear", -vehicle["bogie"]["half_spacing"])):
@@ -205,6 +220,47 @@ def geometric_stiffness_matrix(bodies: pd.DataFrame, elements: pd.DataFrame, ten
     return Kg
 
 
+def cornering_stiffness(elements: pd.DataFrame, tension) -> np.ndarray:
+    """C_alpha (N/rad) of each element: its constant ``cornering_stiffness``, or its
+    ``cornering_coefficient`` (1/rad) times its static normal load (compression, N, from
+    ``tension`` with the wheels' preloads; none when unloaded); 0 for the suspension."""
+    load = np.maximum(-np.asarray(tension, float) * compression_sign(elements), 0.0)
+    const = elements["cornering_stiffness"].to_numpy(float)
+    coef = elements["cornering_coefficient"].to_numpy(float)
+    return np.where(np.isnan(const), np.nan_to_num(coef) * load, const)
+
+
+def slip_rows(bodies: pd.DataFrame, elements: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (n_elements x 15) with a contact's slip angle alpha = a q'/V - h q: ``a`` its
+    displacement across its rolling direction (y for a running tyre, z for a guide or
+    stabilizing wheel), ``h`` the component along it of its bogie's rolling direction, the
+    body x axis R e_x = (1, yaw, -pitch) (small angles). Zero rows for the suspension."""
+    a, h = np.zeros((len(elements), 15)), np.zeros((len(elements), 15))
+    for i, e in enumerate(elements.itertuples()):
+        if e.body_b != "track" or e.axis not in SLIP_AXIS:
+            continue
+        n = SLIP_AXIS[e.axis]
+        a[i] = point_row(bodies, e.body_a, (e.x, e.y, e.z), n)
+        j = 5 * BODIES.index(e.body_a)
+        h[i, j + (4 if n == "y" else 3)] = 1.0 if n == "y" else -1.0
+    return a, h
+
+
+def side_slip_matrices(bodies: pd.DataFrame, elements: pd.DataFrame, cornering, speed: float):
+    """C_s = sum C_alpha a a^T / V (N s/m) and K_s = -sum C_alpha a h^T (N/m, not symmetric)
+    of the side-slip forces F = -C_alpha (a q'/V - h q) at ``speed`` V (m/s)."""
+    a, h = slip_rows(bodies, elements)
+    ca = np.asarray(cornering, float)[:, None]
+    return (a.T @ (ca * a)) / speed, -a.T @ (ca * h)
+
+
+def check_speed(speed, where: str = "speed") -> float:
+    """A speed in m/s, positive, finite and within the range of ``speed_kmh``."""
+    v = check_number(speed, where, "positive")
+    check_range("speed_kmh", v * 3.6, f"{where} = {v:g} m/s ({v * 3.6:g} km/h)")
+    return v
+
+
 @dataclass
 class Model:
     """Linear 15-DOF model about static equilibrium: M q'' + C q' + K q = F (SI units).
@@ -212,7 +268,9 @@ class Model:
     K = K_material + K_geometric; ``geometric_stiffness`` says whether the preload stiffness
     is in (the complete model) or not (the thesis model). ``static_deflection`` (15,) is the
     gravity deflection from unloaded springs and ``static_tension`` (N, per element) the
-    tension it and the wheels' preloads leave in each element."""
+    tension it and the wheels' preloads leave in each element. ``speed`` (m/s) is the speed
+    whose tyre side slip is in C and K (``C_side_slip``, ``K_side_slip``), None for none:
+    then K is symmetric."""
 
     M: np.ndarray
     C: np.ndarray
@@ -230,12 +288,37 @@ class Model:
     K_geometric: np.ndarray | None = None
     static_deflection: np.ndarray | None = None
     static_tension: np.ndarray | None = None
+    speed: float | None = None
+    C_side_slip: np.ndarray | None = None
+    K_side_slip: np.ndarray | None = None
 
     @property
     def description(self) -> str:
         """Which model this is, in words for tables and the command line."""
-        return ("complete model (with preload stiffness)" if self.geometric_stiffness
+        text = ("complete model (with preload stiffness)" if self.geometric_stiffness
                 else "thesis model (no preload stiffness)")
+        if self.speed is not None:
+            text += f" with tyre side slip at {self.speed * 3.6:.4g} km/h"
+        return text
+
+    @property
+    def symmetric(self) -> bool:
+        """True when K is symmetric: no side slip, or none that couples (C_alpha = 0)."""
+        return self.speed is None or not np.any(self.K_side_slip)
+
+    def at_speed(self, speed: float | None) -> "Model":
+        """The same car with the side slip of ``speed`` (m/s; None: none) in C and K."""
+        C = self.C - (self.C_side_slip if self.C_side_slip is not None else 0.0)
+        K = self.K - (self.K_side_slip if self.K_side_slip is not None else 0.0)
+        if speed is None:
+            return dataclasses.replace(self, C=C, K=K, speed=None, C_side_slip=None, K_side_slip=None)
+        speed = check_speed(speed)
+        Cs, Ks = side_slip_matrices(self.bodies, self.elements, self.elements["cornering"], speed)
+        return dataclasses.replace(self, C=C + Cs, K=K + Ks, speed=speed, C_side_slip=Cs, K_side_slip=Ks)
+
+    def solve(self, F: np.ndarray) -> np.ndarray:
+        """x with K x = F (symmetric solver only for a symmetric K)."""
+        return scipy.linalg.solve(self.K, F, assume_a="sym" if self.symmetric else "gen")
 
     @property
     def contacts(self) -> pd.DataFrame:
@@ -270,6 +353,7 @@ def assemble(bodies: pd.DataFrame, elements: pd.DataFrame, gravity: float,
     Fg = np.zeros(15)
     Fg[1::5] = -bodies.loc[list(BODIES), "mass"].to_numpy(float) * gravity
     x_s, tension = static_tensions(M, Km, rows, elements, Fg)
+    elements = elements.assign(cornering=cornering_stiffness(elements, tension))
     Kg = geometric_stiffness_matrix(bodies, elements, tension) if geometric_stiffness else np.zeros((15, 15))
     if not geometric_stiffness:
         tension = k * (rows @ x_s)                  # the thesis model has no mounting preload
@@ -311,12 +395,13 @@ def describe_motion(M: np.ndarray, shape: np.ndarray) -> str:
 
 
 def build_model(vehicle, load_case: str = "AW0", passengers: int | None = None,
-                geometric_stiffness: bool = True) -> Model:
+                geometric_stiffness: bool = True, speed: float | None = None) -> Model:
     """Model of ``vehicle`` (a :class:`Vehicle`, dict or YAML path) at a load case.
 
     ``passengers`` overrides ``load_case`` with a number of passengers.
     ``geometric_stiffness``: True (the default) for the complete model with the preload
-    stiffness; False for the thesis model.
+    stiffness; False for the thesis model. ``speed`` (m/s): the tyres' side slip at that
+    speed; None (the default): no side slip.
     """
     vehicle = load_vehicle(vehicle)
     if passengers is None:
@@ -329,6 +414,7 @@ def build_model(vehicle, load_case: str = "AW0", passengers: int | None = None,
         passengers = check_count(passengers, "passengers", "load_cases.*")
         load_case = f"{passengers} passengers"
     bodies = body_table(vehicle, passengers)
-    return assemble(bodies, element_table(vehicle), vehicle["gravity"], bool(geometric_stiffness),
-                    load_case=load_case, vehicle=vehicle, car_body=loaded_car_body(vehicle, passengers),
-                    source=vehicle.source)
+    model = assemble(bodies, element_table(vehicle), vehicle["gravity"], bool(geometric_stiffness),
+                     load_case=load_case, vehicle=vehicle, car_body=loaded_car_body(vehicle, passengers),
+                     source=vehicle.source)
+    return model if speed is None else model.at_speed(speed)

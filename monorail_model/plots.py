@@ -69,3 +69,27 @@ def plot_spectra(spectra: dict, marks: dict | None = None, fmax: float = 20.0, y
     fig.tight_layout()
     return fig
 
+
+
+def plot_stability(sweep, zeta_max: float = 1.0):
+    """Damping ratio (%, top; an overdamped mode drawn at ``zeta_max``) and damped frequency
+    (Hz, bottom) of every mode against speed, from :func:`.stability.stability_sweep`; one
+    line per mode, car-body modes solid, bogie modes dashed."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 8.5), sharex=True)
+    colours = plt.cm.tab20(np.arange(15) % 20)
+    for j, group in sweep.groupby("mode"):
+        label = group["label"].iloc[0]
+        style = "-" if label.startswith("car") else "--"
+        v = group["speed [km/h]"]
+        zeta = np.minimum(group["damping ratio"], zeta_max)
+        axes[0].plot(v, 100 * zeta, style, color=colours[j - 1], lw=1.1, label=f"{j}: {label}")
+        axes[1].plot(v, group["f_damped [Hz]"], style, color=colours[j - 1], lw=1.1)
+    axes[0].set_ylabel(f"damping ratio [%] (overdamped at {100 * zeta_max:g})")
+    axes[0].set_yscale("log")
+    axes[1].set_ylabel("damped frequency [Hz] (0: overdamped)")
+    axes[1].set_xlabel("speed [km/h]")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    fig.legend(*axes[0].get_legend_handles_labels(), fontsize=7, ncol=3, loc="lower center")
+    fig.tight_layout(rect=(0, 0.13, 1, 0.97))
+    return fig

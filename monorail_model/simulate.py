@@ -30,8 +30,12 @@ CSV_CHARS_PER_VALUE = 23          # a float in full precision, its separator and
 
 
 def critical_time_step(model: Model) -> float:
-    """dt_crit = 2 / omega_max (s) of the undamped system."""
-    w2 = scipy.linalg.eigh(model.K, model.M, eigvals_only=True)
+    """dt_crit = 2 / omega_max (s) of the undamped system; for a non-symmetric K (side
+    slip), omega_max^2 is the largest modulus of the eigenvalues of M^-1 K."""
+    if model.symmetric:
+        w2 = scipy.linalg.eigh(model.K, model.M, eigvals_only=True)
+    else:
+        w2 = np.abs(scipy.linalg.eigvals(model.K, model.M))
     return 2.0 / np.sqrt(w2.max())
 
 
@@ -203,17 +207,20 @@ def scenario_track(model: Model, scenario: Scenario) -> TrackInput:
 
 
 def prepare_scenario(vehicle, scenario, dt=None, duration=None, scenarios="data/scenarios.yaml",
-                     names=("time step dt", "duration"), geometric_stiffness: bool = True):
+                     names=("time step dt", "duration"), geometric_stiffness: bool = True,
+                     side_slip: bool = False):
     """Validate a scenario run before any work: the model (the complete one, or the thesis
-    model with ``geometric_stiffness=False``), its track, and the checked ``dt`` and
-    ``duration`` (s; the scenario's when None). ``names`` say what errors call an override
-    (the CLI passes its option names)."""
+    model with ``geometric_stiffness=False``; with the tyres' side slip at the scenario's
+    speed when ``side_slip``), its track, and the checked ``dt`` and ``duration`` (s; the
+    scenario's when None). ``names`` say what errors call an override (the CLI passes its
+    option names)."""
     vehicle = load_vehicle(vehicle)
     if not isinstance(scenario, Scenario):
         table = scenarios if isinstance(scenarios, dict) else load_scenarios(scenarios)
         scenario = get_scenario(table, scenario)
     scenario.check_load_case(vehicle)
-    model = build_model(vehicle, scenario.load_case, geometric_stiffness=geometric_stiffness)
+    model = build_model(vehicle, scenario.load_case, geometric_stiffness=geometric_stiffness,
+                        speed=scenario.speed if side_slip else None)
     track = scenario_track(model, scenario)
     if dt is None:
         dt = check_time_step(model, scenario.time_step, f"{scenario.source}: simulation.time_step")
@@ -231,12 +238,15 @@ def prepare_scenario(vehicle, scenario, dt=None, duration=None, scenarios="data/
 
 
 def simulate_scenario(vehicle, scenario, dt=None, duration=None, scenarios="data/scenarios.yaml",
-                      callback=None, method: str = "auto", geometric_stiffness: bool = True) -> SimulationResult:
+                      callback=None, method: str = "auto", geometric_stiffness: bool = True,
+                      side_slip: bool = False) -> SimulationResult:
     """Run a scenario (a :class:`Scenario` or its name in ``scenarios``) for ``vehicle``
     (a :class:`Vehicle`, dict or path); ``dt`` and ``duration`` default to the file's; the
-    complete model unless ``geometric_stiffness=False`` (the thesis model)."""
+    complete model unless ``geometric_stiffness=False`` (the thesis model); with the tyres'
+    side slip at the scenario's speed when ``side_slip``."""
     scenario, model, track, dt, duration = prepare_scenario(
-        vehicle, scenario, dt, duration, scenarios, geometric_stiffness=geometric_stiffness)
+        vehicle, scenario, dt, duration, scenarios, geometric_stiffness=geometric_stiffness,
+        side_slip=side_slip)
     return simulate(model, track, duration, dt, callback=callback, scenario=scenario, method=method)
 
 

@@ -51,13 +51,14 @@ def element_forces(model: Model, q: np.ndarray, r=None) -> np.ndarray:
 def static_response(model: Model, lateral_force: float = 0.0, roll_moment: float = 0.0) -> StaticResult:
     """Gravity (the model's static equilibrium) plus a steady lateral force (N, +y) and roll
     moment (N m, about +x) at the car-body CG: K x = F for the steady loads, with the
-    model's K (the complete model's includes the preload stiffness); deflections and tyre,
-    wheel and suspension forces."""
+    model's K (the complete model's includes the preload stiffness; at speed, the side
+    slip's steady forces); deflections and tyre, wheel and suspension forces."""
     F = np.zeros(15)
     F[dof_index("car_y")] = check_number(lateral_force, "lateral_force")
     F[dof_index("car_roll")] = check_number(roll_moment, "roll_moment")
-    check_restrained(model.M, model.K, source=model.vehicle.source if model.vehicle else "")
-    x = scipy.linalg.solve(model.K, F, assume_a="sym")
+    if model.symmetric:
+        check_restrained(model.M, model.K, source=model.vehicle.source if model.vehicle else "")
+    x = model.solve(F)
     tension = model.static_tension + model.elements["k"].to_numpy(float) * (model.rows @ x)
     e = model.elements
     table = e[["name", "type", "body_a", "body_b", "x", "y", "z", "axis"]].copy()
@@ -122,7 +123,7 @@ def first_unloading(model: Model) -> dict:
     masses = model.bodies.loc[list(BODIES), "mass"].to_numpy(float)
     F = np.zeros(15)
     F[0::5] = masses                                                # 1 m/s^2 on every body
-    x = scipy.linalg.solve(model.K, F, assume_a="sym")
+    x = model.solve(F)
     per_accel = (-(model.elements["k"].to_numpy(float) * (model.rows @ x)) * compression_sign(model.elements)
                  )[(model.elements["body_b"] == "track").to_numpy()]
 

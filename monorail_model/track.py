@@ -126,6 +126,17 @@ class ZeroProfile:
         return np.zeros_like(np.asarray(s, float))
 
 
+def check_model_speed(model, speed) -> None:
+    """Refuse a model whose tyre side slip is for another speed (m/s) than ``speed``."""
+    built = getattr(model, "speed", None)
+    v = np.asarray(speed, float)
+    if built is not None and np.any(np.abs(v - built) > 1e-9 * built):
+        other = v.flat[np.argmax(np.abs(v - built))]
+        raise InputError(f"the model's tyre side slip is for {built * 3.6:.6g} km/h, the track is run at "
+                         f"{other * 3.6:.6g} km/h: build the model at the track's speed "
+                         "(build_model(..., speed=...)) or without side slip (speed=None)")
+
+
 @dataclass
 class TrackInput:
     """Input of every contact of a model on a track at speed V (m/s).
@@ -143,6 +154,7 @@ class TrackInput:
     def __post_init__(self):
         check_number(self.speed, "speed", "positive")
         check_number(self.lead_in, "lead_in", "nonneg")
+        check_model_speed(self.model, self.speed)
         contacts = self.model.elements.body_b.eq("track").to_numpy()
         self.index = np.flatnonzero(contacts)
         e = self.model.elements.iloc[self.index]

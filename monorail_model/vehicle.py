@@ -20,7 +20,13 @@ from .loader import InputError, read_yaml, show
 
 
 # kind: "positive" (> 0), "nonneg" (>= 0), "real" (any finite number), "text".
-# Each leaf: (kind, unit, description).
+# Each leaf: (kind, unit, description), or (kind, unit, description, group) for keys of
+# which exactly one of the group is given.
+#: a rolling tyre's side-slip law: C_alpha constant, or proportional to its static normal load
+CORNERING = {
+    "cornering_stiffness": ("nonneg", "N/rad", "C_alpha per tyre, constant"),
+    "cornering_coefficient": ("nonneg", "1/rad", "C_alpha / static normal load, per tyre"),
+}
 SCHEMA = {
     "name": ("text", "", "vehicle name"),
     "gravity": ("positive", "m/s^2", "gravitational acceleration"),
@@ -55,16 +61,19 @@ SCHEMA = {
         "running_tyre": {
             "vertical_stiffness": ("nonneg", "N/m", "k_rt, per tyre"),
             "vertical_damping": ("nonneg", "N s/m", "c_rt, per tyre"),
+            **{key: rule + ("cornering",) for key, rule in CORNERING.items()},
         },
         "guide_wheel": {
             "radial_stiffness": ("nonneg", "N/m", "k_gw, per wheel"),
             "radial_damping": ("nonneg", "N s/m", "c_gw, per wheel"),
             "preload": ("nonneg", "N", "P_gw, each wheel pressed against its beam face"),
+            **{key: rule + ("cornering",) for key, rule in CORNERING.items()},
         },
         "stabilizing_wheel": {
             "radial_stiffness": ("nonneg", "N/m", "k_sw, per wheel"),
             "radial_damping": ("nonneg", "N s/m", "c_sw, per wheel"),
             "preload": ("nonneg", "N", "P_sw, each wheel pressed against its beam face"),
+            **{key: rule + ("cornering",) for key, rule in CORNERING.items()},
         },
         "air_spring": {
             "vertical_stiffness": ("nonneg", "N/m", "k_asz, per air spring"),
@@ -141,8 +150,20 @@ def check_mapping(data, schema: dict, where: str) -> dict:
     if unknown:
         raise InputError(f"unknown key {prefix}{show(unknown[0])[1:-1]} (allowed: {', '.join(schema)})")
     out = {}
+    groups = {}
+    for key, rule in schema.items():
+        if not isinstance(rule, dict) and len(rule) == 4:
+            groups.setdefault(rule[3], []).append(key)
+    for keys in groups.values():
+        given = [k for k in keys if k in data]
+        if len(given) != 1:
+            found = "neither" if not given else "both " + " and ".join(given)
+            raise InputError(f"{where}: give exactly one of {' or '.join(f'{k} ({schema[k][1]})' for k in keys)}"
+                             f", found {found}")
     for key, rule in schema.items():
         path = prefix + key
+        if key not in data and not isinstance(rule, dict) and len(rule) == 4:
+            continue
         if key not in data:
             raise InputError(f"missing key {path}")
         value = data[key]
@@ -262,4 +283,5 @@ def schema_rows(schema=SCHEMA, prefix=""):
         elif rule == "load_cases":
             yield path, "load_cases", "passengers", "load cases"
         else:
-            yield (path, *rule)
+            kind, unit, text = rule[:3]
+            yield path, kind, unit, text + (" (or the other of its pair)" if len(rule) == 4 else "")

@@ -1,6 +1,6 @@
 """The package's 15-DOF matrices against an independent multibody model in Exudyn.
 
-``tests/exudyn_car.py`` builds the car in Exudyn from the vehicle file's numbers alone
+``monorail_model/exudyn_car.py`` builds the car in Exudyn from the vehicle file's numbers alone
 (finite rotations, Tait-Bryan x-y-z nodes, fixed-global-axis spring-dampers between material
 points, surge locked by coordinate constraints). Exudyn linearises it:
 
@@ -15,6 +15,11 @@ Linearisation: ``mbs.ComputeLinearizedSystem`` with Exudyn's analytic connector 
 (including the marker-Jacobian derivative, i.e. the preload term), agreeing to round-off; its
 all-numerical mode (forward differences) and ``mbs.ComputeODE2Eigenvalues`` (constraints
 projected out by an SVD null space) are two further routes.
+
+At a speed, every rolling contact carries an Exudyn load whose user function evaluates the
+exact side-slip force from the bogie's state; only Exudyn's system-wide forward differences
+linearise it, so the package's ``build_model(..., speed=V)`` (C and the non-symmetric K) is
+checked to the accuracy of those differences, not to round-off.
 """
 from __future__ import annotations
 
@@ -24,6 +29,7 @@ import inspect
 import numpy as np
 import pytest
 import scipy.linalg
+import scipy.optimize
 import yaml
 
 import exudyn as exu
@@ -302,3 +308,204 @@ def test_anti_roll_bar(tmp_path, geometric):
         K[k_arb] = mats[2]
     i, j = mm.DOF_NAMES.index("car_roll"), mm.DOF_NAMES.index("front_roll")
     assert K[1e5][i, j] - K[0.0][i, j] == pytest.approx(-1e5, rel=1e-12)
+
+
+# --------------------------------------------------------- 4. tyre side slip at speed
+
+SLIP_LOAD_CASES = ("AW0", "AW3")
+SPEEDS_KMH = (30.0, 90.0)
+SLIP_CASES = tuple((lc, v) for lc in SLIP_LOAD_CASES for v in SPEEDS_KMH)
+#: relative epsilon of Exudyn's system-wide forward differences: about optimal for K (1e-5
+#: and 1e-7 give 3-10 times larger errors); C is linear in the velocities, so only round-off
+SLIP_EPS = 1e-6
+#: max |A - B| / max |B| for C, K and the side-slip parts (seen: <= 5.3e-9)
+SLIP_TOL = 2e-8
+#: K - K^T relative to its own largest entry, and the state-space eigenvalues (seen: <= 3.1e-8)
+SLIP_TOL_FINE = 2e-7
+
+
+def relative_to_largest(A, B):
+    """max |A - B| / max |B|: an error relative to the largest entry of B."""
+    return np.abs(A - B).max() / np.abs(B).max()
+
+
+def state_space_eigenvalues(M, C, K):
+    """The 30 eigenvalues (1/s) of M q'' + C q' + K q = 0 in first-order form."""
+    n = len(M)
+    MiK, MiC = np.linalg.solve(M, K), np.linalg.solve(M, C)
+    return np.linalg.eigvals(np.block([[np.zeros((n, n)), np.eye(n)], [-MiK, -MiC]]))
+
+
+def eigenvalue_error(lam, ref):
+    """Largest relative distance |lam_i - ref_j| / |ref_j| over the best one-to-one pairing."""
+    D = np.abs(lam[:, None] - ref[None, :])
+    i, j = scipy.optimize.linear_sum_assignment(D)
+    return (D[i, j] / np.abs(ref[j])).max()
+
+
+def package_at_speed(lc, kmh, geometric=True, vehicle=REFERENCE):
+    return mm.build_model(vehicle, lc, geometric_stiffness=geometric, speed=kmh / 3.6)
+
+
+def system_linearisation(mbs, info):
+    return ec.linearised_matrices(mbs, info, method="system", relative_epsilon=SLIP_EPS)
+
+
+@pytest.fixture(scope="module")
+def slip_cases():
+    """Per (load case, km/h): Exudyn with gravity at that speed, and the same car without
+    speed, both linearised by system-wide forward differences (``method="system"``)."""
+    no_speed = {}
+    for lc in SLIP_LOAD_CASES:
+        (_, mbs), info = ec.build_exudyn_car(REFERENCE, lc, gravity=True)
+        no_speed[lc] = system_linearisation(mbs, info)
+    out = {}
+    for lc, kmh in SLIP_CASES:
+        (_, mbs), info = ec.build_exudyn_car(REFERENCE, lc, gravity=True, speed=kmh / 3.6)
+        out[lc, kmh] = dict(mbs=mbs, info=info, at_speed=system_linearisation(mbs, info),
+                            no_speed=no_speed[lc])
+    return out
+
+
+def test_cornering_stiffness_of_every_contact_from_the_file(slip_cases):
+    """C_alpha of the 20 rolling contacts: 9.4 1/rad x 1/8 of the weight per running tyre,
+    75 kN/rad per guide and stabilizing wheel; the package's element table holds the same."""
+    for (lc, kmh), c in slip_cases.items():
+        info = c["info"]
+        W = sum(b["mass"] for b in info["bodies"].values()) * info["gravity"]
+        model = package_at_speed(lc, kmh)
+        cornering = dict(zip(model.elements["name"], model.elements["cornering"]))
+        contacts = [e for e in info["elements"] if e["type"] in ec.CONTACTS]
+        assert len(contacts) == 20 and len(info["loads"]) == 20
+        for e in contacts:
+            expected = 9.4 * W / 8 if e["type"] == "running_tyre" else 75.0e3
+            assert e["cornering"] == pytest.approx(expected, rel=1e-12), e["name"]
+            assert cornering[e["name"]] == pytest.approx(e["cornering"], rel=1e-12), e["name"]
+        others = model.elements.loc[~model.elements["name"].isin([e["name"] for e in contacts])]
+        assert (others["cornering"] == 0).all()
+
+
+@pytest.mark.parametrize("lc, kmh", SLIP_CASES)
+def test_complete_model_at_speed_equals_exudyn(slip_cases, lc, kmh):
+    """``build_model(speed=V)`` against Exudyn's system-wide linearisation with the side-slip
+    loads: M exactly, C and K to 2e-8 of their largest entry, and the non-symmetric part
+    K - K^T (the side slip's alone, ~1e6 N/m) to 2e-7 of its largest entry."""
+    M, C, K = slip_cases[lc, kmh]["at_speed"]
+    model = package_at_speed(lc, kmh)
+    assert matrix_errors(M, model.M)["norm"] < 1e-15
+    errors = {"C": relative_to_largest(C, model.C), "K": relative_to_largest(K, model.K),
+              "K - K^T": relative_to_largest(K - K.T, model.K - model.K.T)}
+    assert errors["C"] < SLIP_TOL and errors["K"] < SLIP_TOL and errors["K - K^T"] < SLIP_TOL_FINE, errors
+    # not a vacuous comparison: K is markedly non-symmetric
+    assert np.abs(model.K - model.K.T).max() > 1e-2 * np.abs(model.K).max()
+
+
+@pytest.mark.parametrize("lc, kmh", SLIP_CASES)
+def test_state_space_eigenvalues_at_speed_equal_exudyn(slip_cases, lc, kmh):
+    """The 30 eigenvalues of the damped, non-symmetric system at speed: Exudyn's and the
+    package's within 2e-7 (relative, paired one to one); the side slip moves them by far
+    more (the same pairing against the package without speed misses by > 1e-3)."""
+    lam_exu = state_space_eigenvalues(*slip_cases[lc, kmh]["at_speed"])
+    model = package_at_speed(lc, kmh)
+    lam_pkg = state_space_eigenvalues(model.M, model.C, model.K)
+    assert eigenvalue_error(lam_exu, lam_pkg) < SLIP_TOL_FINE
+    still = package_at_speed(lc, kmh).at_speed(None)
+    assert eigenvalue_error(lam_exu, state_space_eigenvalues(still.M, still.C, still.K)) > 1e-3
+
+
+@pytest.mark.parametrize("lc, kmh", SLIP_CASES)
+def test_side_slip_part_equals_package(slip_cases, lc, kmh):
+    """Exudyn at speed minus Exudyn without (same differences): the package's C_side_slip
+    and K_side_slip, each to 2e-8 of its largest entry."""
+    c = slip_cases[lc, kmh]
+    model = package_at_speed(lc, kmh)
+    dC = c["at_speed"][1] - c["no_speed"][1]
+    dK = c["at_speed"][2] - c["no_speed"][2]
+    assert relative_to_largest(dC, model.C_side_slip) < SLIP_TOL
+    assert relative_to_largest(dK, model.K_side_slip) < SLIP_TOL
+    np.testing.assert_array_equal(c["at_speed"][0], c["no_speed"][0])
+
+
+@pytest.mark.parametrize("lc", SLIP_LOAD_CASES)
+def test_exudyn_side_slip_scales_with_speed(slip_cases, lc):
+    """Exudyn alone: the side-slip damping goes as 1/V (C_s(30) = 3 C_s(90)), its stiffness
+    does not depend on V."""
+    parts = {}
+    for kmh in SPEEDS_KMH:
+        c = slip_cases[lc, kmh]
+        parts[kmh] = [a - b for a, b in zip(c["at_speed"][1:], c["no_speed"][1:])]
+    (C30, K30), (C90, K90) = parts[30.0], parts[90.0]
+    assert relative_to_largest(C30, 3 * C90) < SLIP_TOL
+    assert relative_to_largest(K30, K90) < SLIP_TOL
+
+
+@pytest.mark.parametrize("method", ("analytic", "numerical"))
+def test_object_jacobians_miss_the_side_slip(slip_cases, method):
+    """Why ``method="system"``: the analytic and the object-wise numerical Jacobians do not
+    see a load's user function, so at speed they return the matrices without side slip."""
+    c = slip_cases["AW3", 30.0]
+    (_, still), still_info = ec.build_exudyn_car(REFERENCE, "AW3", gravity=True)
+    for A, B in zip(ec.linearised_matrices(c["mbs"], c["info"], method=method),
+                    ec.linearised_matrices(still, still_info, method=method)):
+        np.testing.assert_array_equal(A, B)
+    model = package_at_speed("AW3", 30.0)
+    assert relative_to_largest(c["at_speed"][1] - c["no_speed"][1], model.C_side_slip) < SLIP_TOL
+
+
+@pytest.mark.parametrize("kmh", SPEEDS_KMH)
+def test_thesis_model_at_speed_equals_exudyn_without_gravity(kmh):
+    """The thesis model with side slip (AW2): Exudyn without gravity, but the running tyres'
+    C_alpha from their weight share all the same; C agrees to round-off (no preload in the
+    differenced forces), K to the forward differences."""
+    (_, mbs), info = ec.build_exudyn_car(REFERENCE, "AW2", gravity=False, speed=kmh / 3.6)
+    M, C, K = system_linearisation(mbs, info)
+    model = package_at_speed("AW2", kmh, geometric=False)
+    assert relative_to_largest(C, model.C) < 1e-12
+    assert relative_to_largest(K, model.K) < SLIP_TOL
+    assert relative_to_largest(K - K.T, model.K - model.K.T) < SLIP_TOL_FINE
+
+
+@pytest.mark.parametrize("preload", ("closed_form", "static_solve"))
+def test_side_slip_laws_swapped(tmp_path, preload):
+    """A car whose running tyres have a constant cornering stiffness and whose wheels a
+    cornering coefficient (times the mounting preload; the stabilizing wheels without
+    preload: no cornering force): Exudyn and the package agree at 60 km/h (AW2), with the
+    normal loads from the closed form or from Exudyn's static solve."""
+    veh = ec.read_vehicle(REFERENCE)
+    s = veh["suspension"]
+    for wheel, law in (("running_tyre", {"cornering_stiffness": 1.5e5}),
+                       ("guide_wheel", {"cornering_coefficient": 8.0}),
+                       ("stabilizing_wheel", {"cornering_coefficient": 5.0})):
+        s[wheel].pop("cornering_stiffness", None)
+        s[wheel].pop("cornering_coefficient", None)
+        s[wheel].update(law)
+    s["stabilizing_wheel"]["preload"] = 0.0
+    path = tmp_path / "swapped.yaml"
+    path.write_text(yaml.safe_dump(veh))
+    (_, mbs), info = ec.build_exudyn_car(path, "AW2", gravity=True, preload=preload, speed=60 / 3.6)
+    expected = {"running_tyre": 1.5e5, "guide_wheel": 8.0 * s["guide_wheel"]["preload"],
+                "stabilizing_wheel": 0.0}
+    for e in info["elements"]:
+        if e["type"] in ec.CONTACTS:
+            assert e["cornering"] == pytest.approx(expected[e["type"]], rel=1e-9, abs=1e-6), e["name"]
+    M, C, K = system_linearisation(mbs, info)
+    model = package_at_speed("AW2", 60.0, vehicle=path)
+    assert relative_to_largest(C, model.C) < SLIP_TOL
+    assert relative_to_largest(K, model.K) < SLIP_TOL
+    assert relative_to_largest(K - K.T, model.K - model.K.T) < SLIP_TOL_FINE
+
+
+@pytest.mark.parametrize("name", ("front.running_tyre.fore.L", "rear.guide_wheel.aft.R",
+                                  "front.stabilizing_wheel.L"))
+def test_side_slip_comparison_detects_a_1e4_cornering_change(slip_cases, name):
+    """The package's side slip recomputed with one contact's C_alpha 1e-4 higher fails the
+    comparison with Exudyn (AW3, 90 km/h): the tolerances are well below such an error."""
+    M, C, K = slip_cases["AW3", 90.0]["at_speed"]
+    model = package_at_speed("AW3", 90.0)
+    cornering = model.elements["cornering"].to_numpy(float).copy()
+    cornering[(model.elements["name"] == name).to_numpy()] *= 1 + 1e-4
+    Cs, Ks = mm.model.side_slip_matrices(model.bodies, model.elements, cornering, model.speed)
+    C_mut, K_mut = model.C - model.C_side_slip + Cs, model.K - model.K_side_slip + Ks
+    errors = (relative_to_largest(C, C_mut) / SLIP_TOL,
+              relative_to_largest(K - K.T, K_mut - K_mut.T) / SLIP_TOL_FINE)
+    assert max(errors) > 10, errors

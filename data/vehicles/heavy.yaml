@@ -27,9 +27,12 @@ geometry:
   air_spring_half_span: 0.70      # d_s
   air_spring_height: 0.90         # z_as
 suspension:                   # per element
-  running_tyre: {vertical_stiffness: 1.2e+6, vertical_damping: 3.0e+3}
-  guide_wheel: {radial_stiffness: 0.8e+6, radial_damping: 2.0e+3, preload: 8.0e+3}        # preload N per wheel
-  stabilizing_wheel: {radial_stiffness: 0.8e+6, radial_damping: 2.0e+3, preload: 8.0e+3}
+  running_tyre: {vertical_stiffness: 1.2e+6, vertical_damping: 3.0e+3,
+                 cornering_coefficient: 9.4}       # 1/rad: C_alpha = 9.4 x static load
+  guide_wheel: {radial_stiffness: 0.8e+6, radial_damping: 2.0e+3, preload: 8.0e+3,        # preload N per wheel
+                cornering_stiffness: 75.0e+3}     # N/rad
+  stabilizing_wheel: {radial_stiffness: 0.8e+6, radial_damping: 2.0e+3, preload: 8.0e+3,
+                      cornering_stiffness: 75.0e+3}
   air_spring: {vertical_stiffness: 0.35e+6, lateral_stiffness: 0.28e+6, longitudinal_stiffness: 0.20e+6,
                vertical_damping: 14.0e+3, lateral_damping: 20.0e+3}
   anti_roll_bar: {roll_stiffness: 0.0}   # N m/rad per bogie; none in the reference car

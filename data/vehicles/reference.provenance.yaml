@@ -17,6 +17,9 @@ groups:
   suspension.stabilizing_wheel: {status: assumed, rationale: "smaller preloaded tyre"}
   suspension.guide_wheel.preload: {status: assumed, rationale: "guide and stabilizing wheels are pressed against the beam so that they keep contact (Zhang, Ji and Ren, Proc. IMechE F 233(2), 2019, whose values were not read); 8 kN per wheel, of the order of the 4-6 kN that a 10 kN lateral force moves between the wheels of the thesis model"}
   suspension.stabilizing_wheel.preload: {status: assumed, rationale: "as the guide-wheel preload"}
+  suspension.running_tyre.cornering_coefficient: {status: assumed, rationale: "side slip proportional to the static normal load (the running tyres' load changes from about 18 to 33 kN between AW0 and AW3); 9.4 per rad = 0.16 per degree, inside the 0.1-0.2 per degree commonly quoted for truck tyres at part load (no tyre data sheet could be read), giving about 250 kN/rad per tyre at AW2, the order of the Chongqing 15-DOF models (whose tables were not read)"}
+  suspension.guide_wheel.cornering_stiffness: {status: assumed, rationale: "constant: the wheel's normal load is its mounting preload, the same in every load case; 75 kN/rad = 9.4 per rad x the 8 kN preload, the running tyres' coefficient on the smaller tyre"}
+  suspension.stabilizing_wheel.cornering_stiffness: {status: assumed, rationale: "as the guide wheel"}
   suspension.anti_roll_bar: {status: assumed, rationale: "none: the reference car's roll is held by the air springs' spread alone; the roll-stability margin of the book tells whether a bar is needed"}
   suspension.air_spring: {status: assumed, rationale: "car-body bounce about 1.5 Hz empty, 1.0 Hz crush-loaded"}
   suspension.air_spring.vertical_damping: {status: assumed, rationale: "car-body bounce damping about 12-17 %"}
