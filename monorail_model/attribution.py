@@ -19,7 +19,7 @@ import scipy.fft
 
 from .comfort import float_or_array
 from .frf import DIRECTIONS, response_frf
-from .modal import ModalResult, modal_analysis, state_modes
+from .modal import ModalResult, modal_analysis, require_symmetric, state_modes
 from .model import Model, build_model, dof_index
 from .response import steady_state
 from .track import TrackInput, ZeroProfile
@@ -61,6 +61,7 @@ def damping_shares(model: Model, modal: ModalResult | None = None, by: str = "gr
     phi_j^T C phi_j / (2 w_j), the damping ratio of the proportional (modal-diagonal)
     approximation; ``state space`` is the exact damping ratio. Rows: modes 1-15; columns
     with no damping are left out."""
+    require_symmetric(model, "damping shares of the undamped modes")
     modal = _modal(model, modal)
     w = 2 * np.pi * modal.frequencies_hz
     c = model.elements["c"].to_numpy(float)
@@ -141,6 +142,7 @@ def input_participation(model: Model, modal: ModalResult | None, speed: float, f
     mode's drive that survives the contacts' phases, 1 when they all push the mode
     together, 0 when they cancel (a lateral mode of the symmetric car under vertical input,
     to round-off) or when no contact drives the mode at all."""
+    require_symmetric(model, "modal forces on the undamped modes")
     modal = _modal(model, modal)
     per_input, phase = _contact_terms(model, speed, [frequency_hz], direction)
     g = np.einsum("dk,dj->jk", per_input[0], modal.mode_shapes)          # modes x contacts

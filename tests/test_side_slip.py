@@ -174,8 +174,14 @@ def test_modes_of_a_non_symmetric_model_are_the_state_space_eigenvalues(at60):
 
 
 def test_symmetric_only_methods_refuse_a_model_with_side_slip(at60):
-    with pytest.raises(mm.InputError, match="symmetric stiffness matrix"):
-        proportional_damping(at60)
+    """What rests on real, mass-orthogonal modes refuses a non-symmetric model by name."""
+    from monorail_model.attribution import damping_shares, input_participation
+    from monorail_model.modal import frequency_shift
+    for call in (lambda: proportional_damping(at60), lambda: frequency_shift(at60),
+                 lambda: damping_shares(at60), lambda: input_participation(at60, None, V60, 1.0, "vertical")):
+        with pytest.raises(mm.InputError, match="need a symmetric stiffness matrix; this is the complete "
+                                                "model .with preload stiffness. with tyre side slip at 60 km/h"):
+            call()
 
 
 def test_side_slip_damps_the_bogie_yaw_several_times(vehicle, at60):
