@@ -62,7 +62,6 @@ class Derivation:
     Cr: sp.Matrix      # 15 x n_contacts: generalized force per unit track velocity
     speed: sp.Symbol = None        # V, the forward speed (m/s)
     slip_symbols: list = None      # per element: its cornering stiffness C_alpha, or None
-    slip_forces: list = None       # per element: its exact side-slip force F (N), or None
     Cs: sp.Matrix = None           # side-slip damping (with 1/V)
     Ks: sp.Matrix = None           # side-slip stiffness (not symmetric)
 
@@ -153,7 +152,7 @@ def _derive(layout: tuple) -> Derivation:
     axes = {"x": N.x, "y": N.y, "z": N.z}
     slip_direction = {"z": N.y, "y": N.z}      # across the rolling direction, in the contact plane
     speed = sp.Symbol("V", positive=True)
-    slip_symbols, slip_forces, slip_terms = [], [], []   # slip_terms: (body, F, v_P . n)
+    slip_symbols, slip_terms = [], []    # slip_terms: (body, F, v_P . n)
     element_symbols, preload_symbols, r, D = [], [], [], sp.Integer(0)
     element_energy = []  # per element: (bodies it joins, its V term, its D term)
     counters = {}
@@ -187,11 +186,9 @@ def _derive(layout: tuple) -> Derivation:
             v_n = material_point(body_a, (x, y, z)).pos_from(O).dt(N).dot(n)
             force = -c_alpha * (v_n / speed - frames[body_a].x.dot(n))
             slip_symbols.append(c_alpha)
-            slip_forces.append(force)
             slip_terms.append((body_a, force, v_n))
         else:
             slip_symbols.append(None)
-            slip_forces.append(None)
 
     # Lagrange's equation for each coordinate, then linearisation about q = q' = r = 0.
     # T is a sum over bodies and V, D sums over elements, so the equation of a coordinate
@@ -238,7 +235,7 @@ def _derive(layout: tuple) -> Derivation:
                       V_elements=[v for _, v, _ in element_energy],
                       D_elements=[d for _, _, d in element_energy],
                       M=M, C=C, K=K, Kr=Kr, Cr=Cr, speed=speed, slip_symbols=slip_symbols,
-                      slip_forces=slip_forces, Cs=Cs, Ks=Ks)
+                      Cs=Cs, Ks=Ks)
 
 
 class _Plain:

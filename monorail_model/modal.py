@@ -116,6 +116,14 @@ def _dominant(E: np.ndarray) -> tuple:
     return picked or (MOTIONS[int(np.argmax(share))],)
 
 
+def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """A (2n x 2n, 1/s and 1/s^2) of the first-order form z' = A z, z = [q; q'], of
+    M q'' + C q' + K q = 0."""
+    n = len(M)
+    return np.block([[np.zeros((n, n)), np.eye(n)],
+                     [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+
+
 def state_modes(model: Model):
     """Eigenvalues ``lam`` (30,, 1/s) and eigenvectors (30 x 30, displacement rows first) of
     the first-order form z' = A z, z = [q; q'], and ``mode_of`` (30,): the undamped mode each
@@ -125,9 +133,7 @@ def state_modes(model: Model):
     the real eigenvalues left over go, one each, to the modes that took a real one."""
     M, C, K = model.M, model.C, model.K
     _, phi = _undamped(model if model.symmetric else model.at_speed(None))
-    A = np.block([[np.zeros((15, 15)), np.eye(15)],
-                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
-    lam, vec = scipy.linalg.eig(A)
+    lam, vec = scipy.linalg.eig(state_matrix(M, C, K))
     osc, real = np.flatnonzero(lam.imag > 0), np.flatnonzero(lam.imag == 0)
     cand = np.concatenate([osc, real])
     weighted = np.sqrt(np.diag(M))[:, None]

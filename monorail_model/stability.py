@@ -18,7 +18,7 @@ import pandas as pd
 import scipy.linalg
 
 from .limits import InputWarning
-from .modal import modal_analysis
+from .modal import modal_analysis, state_matrix
 from .model import Model, build_model, check_speed
 from .vehicle import InputError
 
@@ -28,10 +28,7 @@ SPEED_RANGE_KMH = (5.0, 150.0)
 
 def growth_rate(model: Model) -> float:
     """The largest real part of the state-space eigenvalues (1/s): < 0 stable."""
-    M, C, K = model.M, model.C, model.K
-    A = np.block([[np.zeros_like(M), np.eye(len(M))],
-                  [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
-    return float(scipy.linalg.eigvals(A).real.max())
+    return float(scipy.linalg.eigvals(state_matrix(model.M, model.C, model.K)).real.max())
 
 
 def _base(vehicle, load_case, passengers, geometric_stiffness) -> Model:
