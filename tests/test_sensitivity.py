@@ -109,6 +109,35 @@ def test_sobol_indices_of_a_linear_function_are_its_variance_shares(ranges):
     assert np.array_equal(half, X[:len(half)])          # N/2's samples are the first half of N's
 
 
+def test_the_paired_gaps_tell_a_tie_from_a_gap(ranges):
+    """For Y = 2 u_0 + 2 u_1 + u_2 + u_3 the first two total-order indices are equal (4/10
+    each, a tie no N orders) and the next ones 1/10 each: the paired bootstrap must call the
+    first pair not ordered and the gap from rank 2 to 3 ordered; its half-width equals a
+    direct paired bootstrap of Jansen's estimator on the same resamples' spread (within the
+    bootstrap's own scatter) and is at most the two indices' half-widths summed (what an
+    unpaired overlap test would take). The N to order a tie is huge."""
+    X = S.sobol_samples(ranges, 1024)
+    y = 2 * X[:, 0] + 2 * X[:, 1] + X[:, 2] + X[:, 3]
+    gaps = S.ranking_gaps(ranges, {"y": y}, k=4).set_index(["rank", "other rank"])
+    names = ranges.names
+    assert {gaps.at[(1, 2), "quantity"], gaps.at[(1, 2), "other"]} == {names[0], names[1]}
+    assert not gaps.at[(1, 2), "ordered"] and gaps.at[(1, 2), "N to order"] > 1e5
+    assert gaps.at[(2, 3), "ordered"] and abs(gaps.at[(2, 3), "ST difference"] - 0.3) < 0.05
+    d = len(names)
+    Y = ((y - y.mean()) / y.std()).reshape(-1, d + 2)
+    A, B, AB = Y[:, 0], Y[:, -1], Y[:, 1:-1]
+    rng = np.random.default_rng(7)
+    diffs = []
+    for _ in range(400):
+        r = rng.integers(0, len(A), len(A))
+        var = np.var(np.r_[A[r], B[r]])
+        diffs.append(0.5 * np.mean((A[r] - AB[r, 0]) ** 2 - (A[r] - AB[r, 1]) ** 2) / var)
+    direct = 1.959964 * np.std(diffs, ddof=1)
+    assert 0.6 < gaps.at[(1, 2), "its 95 % half-width"] / direct < 1.5
+    idx = S.sobol_indices(ranges, {"y": y}).set_index("quantity")
+    assert gaps.at[(1, 2), "its 95 % half-width"] <= idx.at[names[0], "ST_conf"] + idx.at[names[1], "ST_conf"]
+
+
 def test_a_small_study_is_deterministic_and_complete(ranges):
     a = S.sobol_study(ranges, 8)
     b = S.sobol_study(ranges, 8)
@@ -145,7 +174,8 @@ def test_bad_ranges_files_name_the_file_key_and_value(tmp_path):
 def test_the_command_writes_its_files(tmp_path, capsys):
     out = tmp_path / "sens"
     assert main(["sensitivity", "--samples", "8", "--trajectories", "2", "--out", str(out), "--quiet"]) == 0
-    for name in ("sobol.csv", "sobol_half.csv", "convergence.csv", "bands.csv", "morris.csv", "study.csv", "sensitivity.txt",
+    for name in ("sobol.csv", "sobol_half.csv", "ranking_gaps.csv", "convergence.csv", "bands.csv", "morris.csv", "study.csv",
+                 "sensitivity.txt",
                  "sobol.png", "morris.png"):
         assert (out / name).stat().st_size > 0, name
     assert "statically unstable samples" in capsys.readouterr().out

@@ -10,7 +10,9 @@ direction's modes and, times each one's arm, in the torsion modes, so a pair act
 the sums of its stiffness and damping times the arms' powers 0, 1, 2. The Newmark system
 (D + E) q = rhs, D the modes' own diagonal and E the contacts' coupling, is solved by
 Jacobi's iteration q <- (rhs - E q) / D: E / D is about k psi^2 dt^2 / (4 m), 1e-4 at 1 ms
-for the reference beam, so a few sweeps reach round-off (stopped at :data:`TOLERANCE`);
+for the reference beam, so a few sweeps reach round-off: stopped when the newest iterate's
+error, about the contraction (the last two changes' ratio) times the last change, is at most
+:data:`TOLERANCE` of the largest coordinate (a sweep sooner than a stop on the change itself);
 the reference loop's direct solve is the check.
 """
 from __future__ import annotations
@@ -22,7 +24,7 @@ from numba import njit
 
 
 MAX_ITERATIONS = 50
-TOLERANCE = 1e-15          # of the largest modal coordinate: the iteration's stop
+TOLERANCE = 1e-15          # of the largest modal coordinate: the iteration's stop (its estimated error)
 
 
 @njit(cache=True)           # no fastmath: a contact exactly on a support must land on the span the reference puts it on
@@ -155,6 +157,7 @@ def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_
             for j in range(m):
                 qn[p, j] = rhs[p, j] / kdiag[j]
         converged = False
+        last = 0.0
         for it in range(MAX_ITERATIONS):
             for p in range(nspans):
                 for j in range(m):
@@ -185,9 +188,12 @@ def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_
                     change = max(change, abs(new - qn[p, j]))
                     size = max(size, abs(new))
                     qn[p, j] = new
-            if change <= TOLERANCE * size:
+            # the newest iterate's error is about the contraction (this change over the last) times
+            # this change: stop when that is at most TOLERANCE (a sweep sooner than on the change itself)
+            if change <= TOLERANCE * size or (it > 0 and change < last and change * change <= TOLERANCE * size * last):
                 converged = True
                 break
+            last = change
         if not converged:
             return i
         for p in range(nspans):

@@ -625,7 +625,7 @@ def cmd_sensitivity(args, progress) -> int:
              f"convergence: largest total-order 95 % half-width {conv['largest ST half-width'].max():.3f} "
              f"(criterion {sens.MAX_HALF_WIDTH}): {'met' if conv['half-width ok'].all() else 'NOT met'}; "
              f"top {sens.TOP} the same at N/2 and N for {int(conv['ranking ok'].sum())} of {len(conv)} outputs"
-             + "".join(f"; {r['output']}: reordered indices {'tied within their half-widths' if r['reordered indices tied'] else 'NOT tied'}"
+             + "".join(f"; {r['output']}: reordered indices {'tied (their paired difference within its half-width)' if r['reordered indices tied'] else 'NOT tied'}"
                        for _, r in conv[~conv["ranking ok"]].iterrows())]
     for out_name, label in sens.OUTPUTS.items():
         b = study.bands.set_index("output").loc[out_name]
@@ -635,6 +635,7 @@ def cmd_sensitivity(args, progress) -> int:
         progress.phase(f"writing to {folder}/")
         write_csv(study.indices, folder / "sobol.csv", index=False)
         write_csv(study.half, folder / "sobol_half.csv", index=False)
+        write_csv(study.gaps, folder / "ranking_gaps.csv", index=False)
         write_csv(conv, folder / "convergence.csv", index=False)
         write_csv(study.bands, folder / "bands.csv", index=False)
         write_csv(screening, folder / "morris.csv", index=False)
@@ -875,7 +876,7 @@ def build_parser() -> argparse.ArgumentParser:
                  "tyres' unloading ratio and the guide wheels' margin to lift-off (3 sigma) over the "
                  "ranges of every assumed value (--ranges); the convergence check (every total-order "
                  "half-width <= 0.05, the top 5 the same at N/2 and N) and the outputs' bands. Writes "
-                 "sobol.csv, sobol_half.csv, convergence.csv, bands.csv, morris.csv, study.csv, base_samples.csv.gz (the N "
+                 "sobol.csv, sobol_half.csv, ranking_gaps.csv (the paired gaps between the top indices), convergence.csv, bands.csv, morris.csv, study.csv, base_samples.csv.gz (the N "
                  "base samples' quantities and results), sensitivity.txt, "
                  "sobol.png and morris.png; every finished chunk of evaluations is kept in OUT/chunks/, and a "
                  "study stopped part way resumes from them when run again with the same inputs.")

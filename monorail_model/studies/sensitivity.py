@@ -374,22 +374,51 @@ def top(indices, k: int = TOP) -> dict:
     return {out: list(g.nlargest(k, "ST")["quantity"]) for out, g in indices.groupby("output", sort=False)}
 
 
-def convergence(full, half) -> "pd.DataFrame":
+def ranking_gaps(ranges: Ranges, Y: dict, seed: int = SEED, k: int = TOP + 1) -> "pd.DataFrame":
+    """Per output, every pair of its ``k`` quantities of largest total-order index: the
+    difference of their indices, its 95 % confidence half-width by SALib's bootstrap paired
+    (the same resamples for both indices, so what they share cancels), whether the difference
+    exceeds it (the study orders the pair), and the N at which the half-width at N/2 would
+    equal the difference (the half-width falling as 1/sqrt(N))."""
+    import pandas as pd
+    from scipy.stats import norm
+    from SALib.analyze import sobol
+    z = norm.ppf(0.975)
+    rows = []
+    for out, y in Y.items():
+        r = sobol.analyze(ranges.problem(), np.asarray(y, float), calc_second_order=False, conf_level=0.95,
+                          seed=seed, keep_resamples=True)
+        st, resampled = r["ST"], r["ST_conf_all"]                           # D, resamples x D
+        n = len(y) // (len(ranges.names) + 2)
+        order = np.argsort(-st, kind="stable")[:k]
+        for i, a in enumerate(order):
+            for j, b in zip(range(i + 1, k), order[i + 1:]):
+                diff = st[a] - st[b]
+                width = z * np.std(resampled[:, a] - resampled[:, b], ddof=1)
+                rows.append({"output": out, "rank": i + 1, "quantity": ranges.names[a], "other rank": j + 1,
+                             "other": ranges.names[b], "ST difference": diff, "its 95 % half-width": width,
+                             "ordered": diff > width, "adjacent": j == i + 1,
+                             "N to order": 2 * n * (width / diff) ** 2 if diff > 0 else math.inf})
+    return pd.DataFrame(rows)
+
+
+def convergence(full, half, gaps) -> "pd.DataFrame":
     """Per output: the largest total-order confidence half-width at N, whether it is at most
     :data:`MAX_HALF_WIDTH`, the top-:data:`TOP` ranking at N and at N/2, whether they agree,
-    and, where they do not, whether every pair of quantities they order differently has
-    total-order indices at N closer than the sum of their half-widths (a tie that no N orders)."""
+    and, where they do not, whether every pair of quantities they order differently is a pair
+    the study cannot order (``gaps``, :func:`ranking_gaps`: its paired difference within its
+    half-width; a quantity that leaves the top is never such a pair)."""
     import pandas as pd
     t_full, t_half = top(full), top(half)
+    unordered = {(r["output"], r["quantity"], r["other"]) for _, r in gaps[~gaps["ordered"]].iterrows()}
     rows = []
     for out, g in full.groupby("output", sort=False):
         width = float(g["ST_conf"].max())
-        st, conf = g.set_index("quantity")["ST"], g.set_index("quantity")["ST_conf"]
         a, b = t_full[out], t_half[out]
         pos = {q: i for i, q in enumerate(b)}
         swapped = [(p, q) for i, p in enumerate(a) for q in a[i + 1:] if q not in pos or (p in pos and pos[q] < pos[p])]
         swapped += [(q, None) for q in b if q not in a]
-        ties = all(q is not None and abs(st[p] - st[q]) <= conf[p] + conf[q] for p, q in swapped)
+        ties = all((out, p, q) in unordered for p, q in swapped)
         rows.append({"output": out, "largest ST half-width": width, "half-width ok": width <= MAX_HALF_WIDTH,
                      f"top {TOP} at N": ", ".join(a), f"top {TOP} at N/2": ", ".join(b), "ranking ok": a == b,
                      "reordered indices tied": a != b and ties})
@@ -447,7 +476,8 @@ def morris(ranges: Ranges, trajectories: int = 50, levels: int = 4, seed: int = 
 @dataclass
 class SobolStudy:
     """A Sobol study: ``n`` base samples, its unit-cube ``samples`` and the outputs Y there, the indices at N and at
-    N/2 (the first half of the same samples), the convergence table, the output bands and the
+    N/2 (the first half of the same samples), the gaps between its top indices
+    (:func:`ranking_gaps`), the convergence table, the output bands and the
     fraction of statically unstable samples (load factor < 1, kept)."""
 
     n: int
@@ -456,6 +486,7 @@ class SobolStudy:
     outputs: dict
     indices: object
     half: object
+    gaps: object
     convergence: object
     bands: object
     unstable: float
@@ -465,14 +496,15 @@ def sobol_study(ranges: Ranges, n: int, seed: int = SEED, vehicle=None, progress
                 store=None) -> SobolStudy:
     """Sample, evaluate and analyse (:func:`sobol_samples`, :func:`evaluate` on ``track``,
     default :data:`TRACK_FILE`; :func:`sobol_indices` at N and N/2, :func:`convergence`,
-    :func:`bands`)."""
+    :func:`ranking_gaps`, :func:`bands`)."""
     X = sobol_samples(ranges, n, seed)
     Y = evaluate(X, ranges, vehicle, track, progress=progress, executor=executor, store=store)
     d = len(ranges.quantities)
     full = sobol_indices(ranges, Y, seed)
     half = sobol_indices(ranges, {k: v[:n // 2 * (d + 2)] for k, v in Y.items()}, seed)
-    return SobolStudy(n=n, evaluations=len(X), samples=X, outputs=Y, indices=full, half=half,
-                      convergence=convergence(full, half), bands=bands(Y, d),
+    gaps = ranking_gaps(ranges, Y, seed)
+    return SobolStudy(n=n, evaluations=len(X), samples=X, outputs=Y, indices=full, half=half, gaps=gaps,
+                      convergence=convergence(full, half, gaps), bands=bands(Y, d),
                       unstable=float(np.mean(Y["load_factor"] < 1.0)))
 
 
