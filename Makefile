@@ -29,8 +29,13 @@ test: test-package test-book
 test-package:
 	$(SERIAL_BLAS) $(PYTHON) -m pytest tests/ --durations=10
 
+# The chapters on BOOK_WORKERS processes (pytest-xdist), each chapter whole on one of them in
+# its own kernel: nbval's check is the same as the bare, serial `pytest --nbval book/`.
+BOOK_WORKERS ?= 2
+NBVAL = $(SERIAL_BLAS) $(PYTHON) -m pytest --nbval book/ -n $(BOOK_WORKERS) --dist loadfile
+
 test-book: warm             ## re-execute every chapter and compare with its stored outputs
-	$(SERIAL_BLAS) $(PYTHON) -m pytest --nbval book/ --durations=10
+	$(NBVAL) --durations=10
 
 warm:                       ## fill the derivation and compiled-kernel caches (10-15 s on a fresh machine)
 	$(PYTHON) -c "from monorail_model.reporting.benchmark import warm; print('caches:', warm())"

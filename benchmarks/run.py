@@ -24,7 +24,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--variants", type=int, default=1000)
-    parser.add_argument("--no-nbval", action="store_true", help="skip timing pytest --nbval book/")
+    parser.add_argument("--no-nbval", action="store_true", help="skip timing make test-book (pytest --nbval book/ on 2 processes)")
     args = parser.parse_args()
     out = ROOT / "benchmarks" / "results"
     out.mkdir(exist_ok=True)
@@ -73,7 +73,8 @@ def main():
     br = benchmark.bridge_train(repeat=args.repeat)
     br.to_csv(out / "bridge.csv", index=False)
     print(f"\n{br.attrs['cars']} cars ({br.attrs['dof']} DOF, {br.attrs['contacts']} contacts) on "
-          f"{br.attrs['spans']} flexible spans, 20 s at 1 ms ({br.attrs['steps']} steps), {args.repeat} interleaved repeats:")
+          f"{br.attrs['spans']} flexible spans, 20 s at 1 ms ({br.attrs['steps']} steps), {args.repeat} interleaved repeats"
+          f"{', the heap steady (benchmark.steady_heap)' if br.attrs['steady_heap'] else ''}:")
     print(br.to_string(index=False))
 
     tp = benchmark.study_throughput()
@@ -88,11 +89,13 @@ def main():
         {f"nonlinear compile {k}": v for k, v in nc.items()}
     if not args.no_nbval:
         benchmark.warm(vehicle, scenarios)            # time the chapters, not the caches
-        total, cells = benchmark.nbval_times(ROOT)
+        total, cells = benchmark.nbval_times(ROOT, workers=2)
         cells.to_csv(out / "nbval_cells.csv", index=False)
         chapters = cells.groupby("chapter")["time [s]"].sum().sort_values(ascending=False)
-        extra["pytest --nbval book/ [s]"], extra["slowest chapter [s]"] = total, chapters.iloc[0]
-        print(f"\npytest --nbval book/: {total:.1f} s; chapters [s]:")
+        extra["make test-book [s]"], extra["slowest chapter [s]"] = total, chapters.iloc[0]
+        extra["chapters' cells summed [s]"] = chapters.sum()
+        print(f"\nmake test-book (pytest --nbval book/ on 2 processes): {total:.1f} s; its chapters' cells summed "
+              f"(about a serial run's time) {chapters.sum():.1f} s; chapters [s]:")
         print(chapters.round(1).to_string())
         print("slowest cells:")
         print(cells.nlargest(10, "time [s]").round(2).to_string(index=False))
@@ -117,8 +120,8 @@ def main():
         "study: 100,000 evaluations in <= 5 min on this machine (250 s)": 100_000 / best <= 300 / margin,
         "study: every executor gives this process's outputs bit for bit": bool(tp["same outputs"].all()),
     }
-    if "pytest --nbval book/ [s]" in extra:
-        targets["pytest --nbval book/ <= 60 s"] = extra["pytest --nbval book/ [s]"] <= 60
+    if "make test-book [s]" in extra:
+        targets["make test-book (pytest --nbval book/ on 2 processes) <= 60 s"] = extra["make test-book [s]"] <= 60
         targets["no chapter above 15 s in nbval"] = extra["slowest chapter [s]"] <= 15
     print()
     for name, ok in targets.items():

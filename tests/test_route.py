@@ -179,6 +179,23 @@ def test_beam_offsets_on_a_canted_arc_by_hand(route):
     assert beam_offsets(route, 140.0, POINTS, AXES) == pytest.approx(expect, abs=1e-12)
 
 
+def test_beam_geometry_at_many_positions_is_each_position_alone(route):
+    """beam_geometry over an array of positions (one Newton iteration per position, stopped
+    on its own step) gives what each position alone gives: offsets, normals and slip
+    directions to 1e-15 (m or unit vectors), on straights, transitions and both arcs; and the
+    route's vectorised heading and centreline equal each segment's own formula."""
+    from monorail_model.track.route import _integrate, beam_geometry
+    s = np.linspace(5.0, route.length - 5.0, 37)
+    many = beam_geometry(route, s, POINTS, AXES)
+    for k, sk in enumerate(s):
+        for got, alone in zip(many, beam_geometry(route, sk, POINTS, AXES)):
+            assert np.abs(got[k] - alone).max() <= 1e-15
+    _, i, u = route._where(s)
+    by_segment = np.array([route.origins[j] + _integrate(route.segments[j], uj) for j, uj in zip(i, u)])
+    assert np.abs(route.position(s) - by_segment).max() <= 1e-12
+    assert np.array_equal(route.heading(s), [route.segments[j].heading(uj) for j, uj in zip(i, u)])
+
+
 def test_linear_offsets_are_first_order():
     """On a transition of a route scaled by eps (radius 100/eps m, cant 6 eps degrees), the exact
     offsets minus the first-order form fall as eps^2: halving eps divides them by about 4."""

@@ -155,8 +155,9 @@ def test_deck_acceleration_counts_the_modes_up_to_the_cut_off():
 
 
 def test_the_periodic_n_mv_is_the_five_minute_record_of_the_repeated_period():
-    """N_MV of one period repeated equals en12299_nmv of a 330 s record of it with the first
-    30 s dropped (the filters' start)."""
+    """N_MV of one period repeated (the weighting applied to the period, read cyclically)
+    equals the route it replaces, a 330 s record of the period repeated, weighted whole, with
+    the first 30 s dropped; and en12299_nmv of that record, whose weighting starts cold."""
     dt, T = 1e-3, 1.6
     t = np.arange(int(T / dt)) * dt
     az = 0.3 * np.sin(2 * np.pi * t / T * 2) + 0.1 * np.sin(2 * np.pi * t / T * 7)

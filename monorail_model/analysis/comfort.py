@@ -9,7 +9,6 @@ frequency domain.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import scipy.fft
@@ -83,17 +82,19 @@ def en12299_nmv(ax, ay, az, dt: float) -> dict:
 
 def en12299_nmv_periodic(ax, ay, az, dt: float, warm_up: float = 30.0) -> dict:
     """:func:`en12299_nmv` of a periodic steady state given by one period's records (m/s^2):
-    each repeated for ``warm_up`` (s, the weighting filters' start, discarded) plus 300 s,
-    weighted, its 5 s RMS values' 95th percentile and N_MV."""
+    each repeated for ``warm_up`` (s, discarded) plus 300 s, weighted, its 5 s RMS values'
+    95th percentile and N_MV. The repeated record's spectrum lies on the period's harmonics, so
+    its weighted record is the weighted period repeated: the weighting is applied to the period
+    alone, and the 300 s are read from it cyclically from ``warm_up`` on."""
     n = np.size(az)
-    copies = int(math.ceil((EN12299_RECORD + warm_up) / (n * dt)))
     skip = int(round(warm_up / dt))
     block = int(round(EN12299_BLOCK / dt))
     blocks = int(round(EN12299_RECORD / EN12299_BLOCK))
+    cyclic = (skip + np.arange(blocks * block)) % n
     out = {}
     for axis, a in {"x": ax, "y": ay, "z": az}.items():
-        aw = weighted_signal(np.tile(np.asarray(a, float), copies), dt, EN12299_WEIGHTINGS[axis])[skip:]
-        rms = np.sqrt(np.mean(aw[:blocks * block].reshape(blocks, block) ** 2, axis=1))
+        aw = weighted_signal(np.asarray(a, float), dt, EN12299_WEIGHTINGS[axis])[cyclic]
+        rms = np.sqrt(np.mean(aw.reshape(blocks, block) ** 2, axis=1))
         out[f"a_{axis}P95"] = float(np.percentile(rms, 95))
     out["N_MV"] = 6.0 * float(np.sqrt(sum(out[f"a_{a}P95"] ** 2 for a in "xyz")))
     out["blocks"] = blocks

@@ -86,12 +86,13 @@ def simulate_on_beam(model, track: TrackInput, spans: Spans, modes: dict, durati
     Bk, Bc = B * k, B * c
     A, H = propagation_matrices(model.M, model.C, model.K, dt)
     ndof = model.M.shape[0]
-    smooth = not (ru.any() or rdu.any())            # a smooth beam: no track force to form
-    track_force = np.zeros((n, ndof)) if smooth else track.force_from(ru, rdu)
-    HF = np.zeros((n, ndof))
-    if not smooth:
+    if ru.any() or rdu.any():
+        track_force = track.force_from(ru, rdu)
+        HF = np.empty((n, ndof))
         np.dot(track_force, H.T, out=HF)           # as the linear integrator forms it
-    a0 = np.linalg.solve(model.M, track_force[0])
+        a0 = np.linalg.solve(model.M, track_force[0])
+    else:                                          # a smooth beam: no track force (HF empty)
+        HF, a0 = np.zeros((0, ndof)), np.zeros(ndof)
     X = np.empty((n + 2, ndof))
     X[0] = dt**2 / 2 * a0
     X[1] = 0.0
@@ -117,7 +118,8 @@ def simulate_on_beam(model, track: TrackInput, spans: Spans, modes: dict, durati
         row = i - 1
         out = X[i + 1]
         np.dot(A, flat[(i - 1) * ndof:(i + 1) * ndof], out=out)
-        out += HF[row]
+        if HF.size:
+            out += HF[row]
         if beam is not None:
             out += H @ (Bk @ rb + Bc @ rdb)
         x, v = X[i], (X[i + 1] - X[i - 1]) / (2 * dt)
@@ -199,7 +201,8 @@ class _Beam:
 
 
 def _compiled(A, H, HF, X, B, k, c, f0, ru, rdu, group_of, s_of, speed, dt, spans, counts, vertical, arm):
-    """The same steps as the reference loop, compiled: B's sparse columns as index lists, the
+    """The same steps as the reference loop, compiled (velocities and accelerations formed in the
+    loop, as the reference forms them after it): B's sparse columns as index lists, the
     modal coordinates span by span ([vertical, lateral, torsion] modes in each span's block;
     a contact couples only its own span's), each span's block solved by Gaussian elimination."""
     from monorail_model.integration.bridge_kernel import coupled_steps
@@ -213,8 +216,8 @@ def _compiled(A, H, HF, X, B, k, c, f0, ru, rdu, group_of, s_of, speed, dt, span
     omega = np.concatenate([spans.frequencies(d, counts[d]) for d in DIRECTIONS])
     mass = np.concatenate([np.full(counts[d], spans.modal_mass(d)) for d in DIRECTIONS])
     size = mv + ml + mt
-    Q, QA = np.zeros((n, spans.count, size)), np.zeros((n, spans.count, size))
-    T = np.zeros((n, nc))
+    Q, QA = np.empty((n, spans.count, size)), np.empty((n, spans.count, size))     # every row written
+    T = np.empty((n, nc))
     groups = group_of.astype(np.int64)
     ng = groups.max() + 1
     g_s, g_vertical = np.zeros(ng), np.zeros(ng, np.bool_)
@@ -224,19 +227,18 @@ def _compiled(A, H, HF, X, B, k, c, f0, ru, rdu, group_of, s_of, speed, dt, span
         for power in range(3):
             np.add.at(sums[3 * row + power], groups, weight * arm**power)
     AT = np.ascontiguousarray(np.vstack([A[:, :A.shape[0]].T, A[:, A.shape[0]:].T]))     # [A_1^T; A_2^T]
-    failed = coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, np.ascontiguousarray(ru), np.ascontiguousarray(rdu),
+    V, Acc = np.empty((n, X.shape[1])), np.empty((n, X.shape[1]))
+    failed = coupled_steps(AT, np.ascontiguousarray(H.T), HF, X, V, Acc, bidx, bval, k, c, f0, np.ascontiguousarray(ru), np.ascontiguousarray(rdu),
                   groups, g_s, g_vertical, sums, arm.astype(float), speed, dt, spans.length, spans.count,
                   mv, ml, mt, mass, 2 * spans.zeta * omega * mass, omega**2 * mass, Q, QA, T)
     if failed:
         raise InputError(f"the beam's iteration did not converge at t = {failed * dt:g} s (time step dt = {dt:g} s "
                          "too long for the contacts' stiffness against the modal masses): a shorter dt, or "
                          "method='numpy' (the direct solve)")
-    x = X[1:n + 1]
-    v, a = (X[2:] - X[:n]) / (2 * dt), (X[2:] - 2 * x + X[:n]) / dt**2
     cuts = np.cumsum([0, mv, ml, mt])
-    history = {d: Q[:, :, cuts[i]:cuts[i + 1]].copy() for i, d in enumerate(DIRECTIONS)}
-    accel = {d: QA[:, :, cuts[i]:cuts[i + 1]].copy() for i, d in enumerate(DIRECTIONS)}
-    return x, v, a, history, accel, T
+    history = {d: Q[:, :, cuts[i]:cuts[i + 1]] for i, d in enumerate(DIRECTIONS)}
+    accel = {d: QA[:, :, cuts[i]:cuts[i + 1]] for i, d in enumerate(DIRECTIONS)}
+    return X[1:n + 1], V, Acc, history, accel, T
 
 
 def parked_matrices(model, spans: Spans, modes: dict, front: float):

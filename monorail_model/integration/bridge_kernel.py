@@ -9,11 +9,15 @@ sin(j pi xi / L) (by the angle-addition recurrence from one sine and cosine), in
 direction's modes and, times each one's arm, in the torsion modes, so a pair acts through
 the sums of its stiffness and damping times the arms' powers 0, 1, 2. The Newmark system
 (D + E) q = rhs, D the modes' own diagonal and E the contacts' coupling, is solved by
-Jacobi's iteration q <- (rhs - E q) / D: E / D is about k psi^2 dt^2 / (4 m), 1e-4 at 1 ms
-for the reference beam, so a few sweeps reach round-off: stopped when the newest iterate's
-error, about the contraction (the last two changes' ratio) times the last change, is at most
-:data:`TOLERANCE` of the largest coordinate (a sweep sooner than a stop on the change itself);
-the reference loop's direct solve is the check.
+Jacobi's iteration q <- (rhs - E q) / D from the last step's E q: E / D is about
+k psi^2 dt^2 / (4 m), 1e-4 at 1 ms for the reference beam, so a few sweeps reach round-off:
+stopped when the newest iterate's error, about the contraction (the last two changes' ratio)
+times the last change, is at most :data:`TOLERANCE` of the largest coordinate (for the
+reference train on three spans: three sweeps in 97 % of the steps, four from rest);
+the reference loop's direct solve is the check. The positions are rounded to spans in
+:func:`coupled_steps`, compiled without fast-math so that a contact exactly on a support
+lands where the reference puts it; the beam's algebra, :func:`beam_step`, is compiled with
+it (its sums vectorised, in any order).
 """
 from __future__ import annotations
 
@@ -28,15 +32,17 @@ TOLERANCE = 1e-15          # of the largest modal coordinate: the iteration's st
 
 
 @njit(cache=True)           # no fastmath: a contact exactly on a support must land on the span the reference puts it on
-def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_vertical, sums, arm, speed, dt,
+def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_vertical, sums, arm, speed, dt,
                   L, nspans, mv, ml, mt, mass, damp, stiff, Q, QA, T):
-    """Fill X (n + 2 x ndof: X[0] = x_{-1}, X[1] = x_0 given), the modal histories Q, QA
+    """Fill X (n + 2 x ndof: X[0] = x_{-1}, X[1] = x_0 given), the centred velocities and
+    accelerations V, Acc (n x ndof, at x_0 .. x_{n-1}), the modal histories Q, QA
     (n x spans x m) and the tensions T (n x contacts); see the module docstring; returns 0,
     or the step whose beam iteration did not converge. Contacts in
     one group (``group_of``: one position ``g_s`` at t = 0 on the spans, one direction
     ``g_vertical``) share their shapes; ``sums`` (6 x groups) are each group's sums of
     k + 2 c / dt, times the arm and its square, and of c, times the arm and its square."""
-    n, nd = HF.shape
+    n, nd = ru.shape[0], X.shape[1]
+    forced = HF.shape[0] > 0           # else a smooth beam: no track force
     nc = k.size
     xp = np.empty(nd)
     m = mv + ml + mt
@@ -46,9 +52,8 @@ def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_
     qn = np.zeros((nspans, m))
     rhs, e = np.zeros((nspans, m)), np.zeros((nspans, m))
     ng = g_s.size
-    S0, S1, S2, C0, C1, C2 = sums[0], sums[1], sums[2], sums[3], sums[4], sums[5]
-    V0, V1, V2 = speed * C0, speed * C1, speed * C2
     u, du = np.zeros((ng, mmax)), np.zeros((ng, mmax))
+    PU, PW, DU, DW = np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m))
     G0, G1, G2, G3 = np.zeros(ng), np.zeros(ng), np.zeros(ng), np.zeros(ng)
     g_span = np.full(ng, -1)
     span_of = np.full(nc, -1)
@@ -62,7 +67,7 @@ def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_
     for i in range(1, n + 1):
         row = i - 1
         for r in range(nd):
-            xp[r] = HF[row, r]
+            xp[r] = HF[row, r] if forced else 0.0
         for col in range(nd):              # column by column (A transposed): the rows are the SIMD lanes
             x_prev, x_now = X[i - 1, col], X[i, col]
             for r in range(nd):
@@ -79,12 +84,15 @@ def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_
                     val = k[kk] * rb[kk] + c[kk] * rdb[kk]
                     for j in range(nnz):
                         g[bidx[kk, j]] += bval[kk, j] * val
-            if any_on:
-                for r in range(nd):
-                    acc = 0.0
-                    for col in range(nd):
-                        acc += H[r, col] * g[col]
-                    X[i + 1, r] += acc
+            if any_on:                     # column by column (H transposed), as A above
+                for col in range(nd):
+                    gc = g[col]
+                    if gc != 0.0:
+                        for r in range(nd):
+                            X[i + 1, r] += HT[col, r] * gc
+        for r in range(nd):                # as the reference forms them from the finished step
+            V[row, r] = (X[i + 1, r] - X[i - 1, r]) / (2.0 * dt)
+            Acc[row, r] = (X[i + 1, r] - 2.0 * X[i, r] + X[i - 1, r]) / dt**2
         for kk in range(nc):
             bx, bv = 0.0, 0.0
             for j in range(nnz):
@@ -135,92 +143,115 @@ def coupled_steps(AT, H, HF, X, bidx, bval, k, c, f0, ru, rdu, group_of, g_s, g_
             for j in range(1, mmax + 1):
                 sj[j] = sj[j - 1] * c1 + cj[j - 1] * s1
                 cj[j] = cj[j - 1] * c1 - sj[j - 1] * s1
-            o, md = (0, mv) if g_vertical[gi] else (mv, ml)
             for j in range(mmax):
                 u[gi, j] = sj[j + 1]
                 du[gi, j] = (j + 1) * math.pi / L * cj[j + 1]
-            ot = mv + ml
-            U, W = 0.0, 0.0
-            for j in range(md):
-                U += u[gi, j] * (2.0 * q[p, o + j] / dt + v[p, o + j])
-            for j in range(mt):
-                W += u[gi, j] * (2.0 * q[p, ot + j] / dt + v[p, ot + j])
-            L0 = G0[gi] + C0[gi] * U + C1[gi] * W
-            L1 = G1[gi] + C1[gi] * U + C2[gi] * W
-            for r in range(md):
-                rhs[p, o + r] += u[gi, r] * L0
-            for r in range(mt):
-                rhs[p, ot + r] += u[gi, r] * L1
-        # (D + E) q = rhs, D the modes' diagonal, E the contacts' coupling: Jacobi's iteration
-        # q <- (rhs - E q) / D contracts by |E| / D ~ k psi^2 dt^2 / (4 m), about 1e-4 at 1 ms
-        for p in range(nspans):
-            for j in range(m):
-                qn[p, j] = rhs[p, j] / kdiag[j]
-        converged = False
-        last = 0.0
-        for it in range(MAX_ITERATIONS):
-            for p in range(nspans):
-                for j in range(m):
-                    e[p, j] = 0.0
-            for gi in range(ng):
-                p = g_span[gi]
-                if p < 0:
-                    continue
-                o, md = (0, mv) if g_vertical[gi] else (mv, ml)
-                ot = mv + ml
-                Uq, Wq, Ud, Wd = 0.0, 0.0, 0.0, 0.0
-                for j in range(md):
-                    Uq += u[gi, j] * qn[p, o + j]
-                    Ud += du[gi, j] * qn[p, o + j]
-                for j in range(mt):
-                    Wq += u[gi, j] * qn[p, ot + j]
-                    Wd += du[gi, j] * qn[p, ot + j]
-                E0 = S0[gi] * Uq + V0[gi] * Ud + S1[gi] * Wq + V1[gi] * Wd
-                E1 = S1[gi] * Uq + V1[gi] * Ud + S2[gi] * Wq + V2[gi] * Wd
-                for j in range(md):
-                    e[p, o + j] += u[gi, j] * E0
-                for j in range(mt):
-                    e[p, ot + j] += u[gi, j] * E1
-            change, size = 0.0, 0.0
-            for p in range(nspans):
-                for j in range(m):
-                    new = (rhs[p, j] - e[p, j]) / kdiag[j]
-                    change = max(change, abs(new - qn[p, j]))
-                    size = max(size, abs(new))
-                    qn[p, j] = new
-            # the newest iterate's error is about the contraction (this change over the last) times
-            # this change: stop when that is at most TOLERANCE (a sweep sooner than on the change itself)
-            if change <= TOLERANCE * size or (it > 0 and change < last and change * change <= TOLERANCE * size * last):
-                converged = True
-                break
-            last = change
-        if not converged:
+        if not beam_step(q, v, a, rhs, qn, e, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt,
+                         kdiag, PU, PW, DU, DW):
             return i
-        for p in range(nspans):
-            for j in range(m):
-                vn = 2.0 * (qn[p, j] - q[p, j]) / dt - v[p, j]
-                a[p, j] = 4.0 * (qn[p, j] - q[p, j]) / dt**2 - 4.0 * v[p, j] / dt - a[p, j]
-                v[p, j] = vn
-                q[p, j] = qn[p, j]
-        for gi in range(ng):
-            p = g_span[gi]
-            Uq, Wq, Uv, Wv, Ud, Wd = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            if p >= 0:
-                o, md = (0, mv) if g_vertical[gi] else (mv, ml)
-                ot = mv + ml
-                for j in range(md):
-                    Uq += u[gi, j] * q[p, o + j]
-                    Uv += u[gi, j] * v[p, o + j]
-                    Ud += du[gi, j] * q[p, o + j]
-                for j in range(mt):
-                    Wq += u[gi, j] * q[p, ot + j]
-                    Wv += u[gi, j] * v[p, ot + j]
-                    Wd += du[gi, j] * q[p, ot + j]
-            G0[gi], G1[gi], G2[gi] = Uq, Wq, Uv + speed * Ud
-            G3[gi] = Wv + speed * Wd
         for kk in range(nc):
             gi = group_of[kk]
             rb[kk] = G0[gi] + arm[kk] * G1[gi]
             rdb[kk] = G2[gi] + arm[kk] * G3[gi]
             span_of[kk] = g_span[gi]
     return 0
+
+
+@njit(cache=True, fastmath=True)
+def beam_step(q, v, a, rhs, qn, e, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt, kdiag,
+              PU, PW, DU, DW):
+    """The beam's Newmark step with the contacts in it, the groups' spans ``g_span`` and
+    shapes ``u``, ``du`` given (their positions rounded by :func:`coupled_steps` as the
+    reference rounds them; fast-math here, where nothing is rounded to a span): ``rhs`` holds
+    the modes' own part, ``G0`` and ``G1`` each group's given tension and its moment. Updates
+    q, v, a and leaves in G0..G3 each group's beam displacement, twist and their rates; False
+    if the iteration did not converge. Each group's shapes and slopes are laid out over its
+    span's m modes (PU, DU: its direction's; PW, DW: torsion's; zero elsewhere), so that every
+    product is a length-m loop the compiler vectorises."""
+    nspans, m = q.shape
+    ng = g_span.size
+    ot = mv + ml
+    S0, S1, S2, C0, C1, C2 = sums[0], sums[1], sums[2], sums[3], sums[4], sums[5]
+    for gi in range(ng):
+        if g_span[gi] < 0:
+            continue
+        o, md = (0, mv) if g_vertical[gi] else (mv, ml)
+        for j in range(m):
+            PU[gi, j], PW[gi, j], DU[gi, j], DW[gi, j] = 0.0, 0.0, 0.0, 0.0
+        for j in range(md):
+            PU[gi, o + j], DU[gi, o + j] = u[gi, j], du[gi, j]
+        for j in range(mt):
+            PW[gi, ot + j], DW[gi, ot + j] = u[gi, j], du[gi, j]
+    for gi in range(ng):
+        p = g_span[gi]
+        if p < 0:
+            continue
+        U, W = 0.0, 0.0
+        for j in range(m):
+            rate = 2.0 * q[p, j] / dt + v[p, j]             # what the dampers see
+            U += PU[gi, j] * rate
+            W += PW[gi, j] * rate
+        L0 = G0[gi] + C0[gi] * U + C1[gi] * W
+        L1 = G1[gi] + C1[gi] * U + C2[gi] * W
+        for j in range(m):
+            rhs[p, j] += PU[gi, j] * L0 + PW[gi, j] * L1
+    # (D + E) q = rhs, D the modes' diagonal, E the contacts' coupling: Jacobi's iteration
+    # q <- (rhs - E q) / D contracts by |E| / D ~ k psi^2 dt^2 / (4 m), about 1e-4 at 1 ms,
+    # from the last step's E q (in e), which changes little in a step
+    for p in range(nspans):
+        for j in range(m):
+            qn[p, j] = (rhs[p, j] - e[p, j]) / kdiag[j]
+    last = 0.0
+    for it in range(MAX_ITERATIONS):
+        for p in range(nspans):
+            for j in range(m):
+                e[p, j] = 0.0
+        for gi in range(ng):
+            p = g_span[gi]
+            if p < 0:
+                continue
+            Uq, Wq, Ud, Wd = 0.0, 0.0, 0.0, 0.0
+            for j in range(m):
+                y = qn[p, j]
+                Uq += PU[gi, j] * y
+                Wq += PW[gi, j] * y
+                Ud += DU[gi, j] * y
+                Wd += DW[gi, j] * y
+            E0 = S0[gi] * Uq + speed * (C0[gi] * Ud + C1[gi] * Wd) + S1[gi] * Wq
+            E1 = S1[gi] * Uq + speed * (C1[gi] * Ud + C2[gi] * Wd) + S2[gi] * Wq
+            for j in range(m):
+                e[p, j] += PU[gi, j] * E0 + PW[gi, j] * E1
+        change, size = 0.0, 0.0
+        for p in range(nspans):
+            for j in range(m):
+                new = (rhs[p, j] - e[p, j]) / kdiag[j]
+                change = max(change, abs(new - qn[p, j]))
+                size = max(size, abs(new))
+                qn[p, j] = new
+        # the newest iterate's error is about the contraction (this change over the last) times
+        # this change: stop when that is at most TOLERANCE (a sweep sooner than on the change itself)
+        if change <= TOLERANCE * size or (it > 0 and change < last and change * change <= TOLERANCE * size * last):
+            break
+        last = change
+    else:
+        return False
+    for p in range(nspans):
+        for j in range(m):
+            vn = 2.0 * (qn[p, j] - q[p, j]) / dt - v[p, j]
+            a[p, j] = 4.0 * (qn[p, j] - q[p, j]) / dt**2 - 4.0 * v[p, j] / dt - a[p, j]
+            v[p, j] = vn
+            q[p, j] = qn[p, j]
+    for gi in range(ng):
+        p = g_span[gi]
+        Uq, Wq, Uv, Wv, Ud, Wd = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        if p >= 0:
+            for j in range(m):
+                Uq += PU[gi, j] * q[p, j]
+                Wq += PW[gi, j] * q[p, j]
+                Uv += PU[gi, j] * v[p, j]
+                Wv += PW[gi, j] * v[p, j]
+                Ud += DU[gi, j] * q[p, j]
+                Wd += DW[gi, j] * q[p, j]
+        G0[gi], G1[gi], G2[gi] = Uq, Wq, Uv + speed * Ud
+        G3[gi] = Wv + speed * Wd
+    return True

@@ -303,11 +303,14 @@ def warm(vehicle_file="data/vehicles/reference.yaml", scenarios_file="data/scena
     return times
 
 
-def nbval_times(root) -> tuple[float, pd.DataFrame]:
-    """Wall time of ``pytest --nbval book/`` in ``root`` and every cell's time from its
-    ``--durations=0`` report (setup, the kernel start, counted with the cell)."""
+def nbval_times(root, workers: int = 2) -> tuple[float, pd.DataFrame]:
+    """Wall time of ``pytest --nbval book/`` in ``root`` on ``workers`` processes, each
+    chapter whole on one (pytest-xdist ``--dist loadfile``, as ``make test-book``; 0: this
+    process, serially), and every cell's time from its ``--durations=0`` report (setup, the
+    kernel start, counted with the cell)."""
     start = time.perf_counter()
-    command = [sys.executable, "-m", "pytest", "-q", "--nbval", "book/", "--durations=0"]
+    command = [sys.executable, "-m", "pytest", "-q", "--nbval", "book/", "--durations=0", "-p", "no:cacheprovider"]
+    command += ["-n", str(workers), "--dist", "loadfile"] if workers else []
     proc = subprocess.run(command, cwd=root, capture_output=True, text=True)
     total = time.perf_counter() - start
     if proc.returncode:
@@ -369,13 +372,33 @@ def flops_per_step(ndof: int = 15, profiles: int = 2) -> int:
     return 2 * padded(ndof) * (2 * ndof + 2 * profiles)
 
 
+def steady_heap() -> bool:
+    """Fix glibc's allocator for the rest of this process: blocks up to 32 MB from the heap
+    (no dynamic mmap threshold) and the heap never trimmed, so that a run's outputs reuse the
+    memory the runs before it freed, as in a sweep over speeds. Otherwise the dynamic
+    threshold and the trimming put the page faults of fresh memory (on this machine's virtual
+    machine about 1 ms per MB) on one run or the other, by what ran before: measured, the
+    flexible-beam kernel took 102 ms with its outputs touched beforehand and 102 + 60 ms
+    without, in some runs and not others. False where glibc's mallopt is not there."""
+    import ctypes
+    import ctypes.util
+    try:
+        mallopt = ctypes.CDLL(ctypes.util.find_library("c")).mallopt
+    except (OSError, AttributeError, TypeError):
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    return bool(mallopt(m_mmap_threshold, 32 * 1024 * 1024)) and bool(mallopt(m_trim_threshold, 2**30))
+
+
 def bridge_train(train_file="data/trains/reference.yaml", cars=4, spans=3, duration=20.0, dt=1e-3,
                  speed_kmh=20.0, repeat=5) -> pd.DataFrame:
     """A train of ``cars`` cars (AW2) on a smooth beam of ``spans`` flexible 28 m spans for
     ``duration`` s at ``dt`` (at ``speed_kmh``, so that the train is on the spans through the
     run), side by side with its baseline, the same train's rigid-beam run by the linear
     integrator's compiled kernel (``simulate``, inputs included), interleaved over
-    ``repeat`` repeats (min and median); after one untimed run of each (compilation)."""
+    ``repeat`` repeats (min and median); after one untimed run of each (compilation), with
+    the allocator steady (:func:`steady_heap`, for the rest of the process)."""
+    heap = steady_heap()
     from monorail_model.integration.bridge import simulate_on_beam
     from monorail_model.studies.bridge_study import MODES
     from monorail_model.track.beam import BeamSection, Spans
@@ -400,20 +423,20 @@ def bridge_train(train_file="data/trains/reference.yaml", cars=4, spans=3, durat
              "median / baseline": statistics.median(t) / base} for name, t in times.items()]
     table = pd.DataFrame(rows)
     table.attrs.update(steps=int(round(duration / dt)) + 1, cars=cars, spans=spans, dof=train.M.shape[0],
-                       contacts=int(track.index.size))
+                       contacts=int(track.index.size), steady_heap=heap)
     return table
 
 
-def study_throughput(evaluations: int = 8192, seed: int = 0) -> pd.DataFrame:
+def study_throughput(evaluations: int = 8192, seed: int = 0, clusters=(1, 2), blas_as_is: bool = True) -> pd.DataFrame:
     """Evaluations per second of the sensitivity study's model evaluation
     (:func:`~monorail_model.studies.sensitivity.evaluate`, the same unit-cube samples each
     time) in this process (its BLAS on one thread, as in every worker, the speed-ups'
-    baseline; and as it is, whose threads use the second core for the larger products),
-    on 2 local worker processes, and on a dask.distributed
-    LocalCluster (scheduler and workers on loopback) of 1 and 2 workers; each executor's
-    creation apart (the cluster's workers start there; a local pool starts its workers, and
-    they their imports, within the first chunks, so in the wall time), the speed-up against this process, and whether every run's outputs equal
-    this process's bit for bit."""
+    baseline; and, given ``blas_as_is``, as it is, whose threads use the second core for the
+    larger products), on 2 local worker processes, and on a dask.distributed LocalCluster
+    (scheduler and workers on loopback) of each number of workers in ``clusters``; each
+    executor's creation and warm-up apart (its workers start and run one chunk each, their
+    imports and caches), the speed-up against this process, and whether every run's outputs
+    equal this process's bit for bit."""
     from distributed import LocalCluster
 
     from monorail_model.reporting.book import repo_root
@@ -431,23 +454,24 @@ def study_throughput(evaluations: int = 8192, seed: int = 0) -> pd.DataFrame:
         nonlocal reference
         start = time.perf_counter()
         runner = make()
+        sens.evaluate(u[:sens.CHUNK * runner.workers], ranges, vehicle, track, executor=runner)     # warm-up
         ready = time.perf_counter()
         out = sens.evaluate(u, ranges, vehicle, track, executor=runner)
         end = time.perf_counter()
         runner.close()
         close()
         reference = out if reference is None else reference
-        rows.append({"executor": name, "executor created [s]": ready - start, "evaluations": evaluations,
+        rows.append({"executor": name, "created and warmed [s]": ready - start, "evaluations": evaluations,
                      "time [s]": end - ready, "evaluations per second": evaluations / (end - ready),
                      "same outputs": all(np.array_equal(out[k], reference[k]) for k in out)})
 
     from threadpoolctl import threadpool_limits
-    sens.evaluate(u[:64], ranges, vehicle, track)                  # caches and imports warm
     with threadpool_limits(1):               # as in every worker: the baseline of the speed-ups
         timed("this process, BLAS on one thread", Executor)
-    timed("this process, BLAS threads as they are", Executor)
+    if blas_as_is:
+        timed("this process, BLAS threads as they are", Executor)
     timed("2 local processes", lambda: LocalExecutor(2))
-    for workers in (1, 2):
+    for workers in clusters:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=None)
         timed(f"dask LocalCluster, {workers} worker{'s' if workers > 1 else ''}",

@@ -316,16 +316,20 @@ def moving_force_amplification(system, spans: Spans, speeds_kmh, modes: int = 6,
     m = spans.modal_mass("vertical")
     j = np.arange(1, modes + 1)
     static = static_midspan(system, spans)
+    filters = [scipy.signal.bilinear([1.0 / m], [1.0, 2 * spans.zeta * w, w**2], fs=1.0 / dt) for w in omega]
     out = []
     for v_kmh in np.atleast_1d(speeds_kmh):
         V = float(v_kmh) / 3.6
         t = np.arange(0.0, (L + x.max() - x.min()) / V + 2.0, dt)
-        xi = V * t[:, None] + x[None, :] - x.max()                       # on the span: 0 <= xi <= L
-        on = (xi >= 0) & (xi <= L)
-        force = np.where(on[:, :, None], -P[None, :, None] * np.sin(np.pi * j * xi[:, :, None] / L), 0.0).sum(axis=1)
+        force = np.zeros((t.size, modes))
+        for xk, Pk in zip(x, P):                 # each tyre over the times it is on the span, 0 <= xi <= L
+            xi = V * t + xk - x.max()
+            on = np.flatnonzero((xi >= 0) & (xi <= L))
+            if on.size:
+                window = slice(on[0], on[-1] + 1)
+                force[window] -= Pk * np.sin(np.pi * j * xi[window, None] / L)
         mid = np.zeros(t.size)
-        for jj, w in enumerate(omega):
-            b, a = scipy.signal.bilinear([1.0 / m], [1.0, 2 * spans.zeta * w, w**2], fs=1.0 / dt)
+        for jj, (b, a) in enumerate(filters):
             mid += scipy.signal.lfilter(b, a, force[:, jj]) * np.sin(j[jj] * np.pi / 2)
         out.append(-mid.min() / static)
     return np.array(out)

@@ -27,7 +27,8 @@ frame that follows the track at s, to the beam's surfaces swept along the route;
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -87,21 +88,25 @@ class Route:
     def length(self) -> float:
         return self.segments[-1].end
 
+    @cached_property
+    def table(self) -> dict:
+        """Each segment field as an array over the segments ({field: (segments,)})."""
+        return {f.name: np.array([getattr(g, f.name) for g in self.segments]) for f in fields(Segment)
+                if f.name != "kind"}
+
     def _where(self, s):
         s = np.asarray(s, float)
         if np.any((s < 0) | (s > self.length)):
             raise InputError(f"{self.source}: s must lie in [0, {self.length:g}] m along the route")
-        starts = np.array([g.start for g in self.segments])
+        starts = self.table["start"]
         i = np.clip(np.searchsorted(starts, s, side="right") - 1, 0, len(self.segments) - 1)
         return s, i, s - starts[i]
 
     def _ends(self, s, a: str, b: str):
         """Segment start and end values of fields ``a``, ``b``, its length (m) and ``u`` (m) at ``s``."""
         s, i, u = self._where(s)
-        lo = np.array([getattr(g, a) for g in self.segments])[i]
-        hi = np.array([getattr(g, b) for g in self.segments])[i]
-        L = np.array([g.length for g in self.segments])[i]
-        return lo, hi, L, u
+        t = self.table
+        return t[a][i], t[b][i], t["length"][i], u
 
     def _field(self, s, a: str, b: str):
         lo, hi, L, u = self._ends(s, a, b)
@@ -132,20 +137,24 @@ class Route:
         """d bank / ds (rad/m) at ``s`` (m): constant per segment, 0 on straights and arcs."""
         return self._rate(s, "bank0", "bank1")
 
+    def _heading(self, i, u):
+        """Heading (rad) at distances ``u`` (m) into segments ``i`` (any shape, broadcast)."""
+        h0, k0, k1, L = (self.table[a][i] for a in ("heading0", "kappa0", "kappa1", "length"))
+        return h0 + k0 * u + (k1 - k0) * u**2 / (2 * L)
+
     def heading(self, s):
         """Heading psi (rad) of the centreline at ``s`` (m), 0 at the route's start."""
         s, i, u = self._where(s)
-        return np.array([self.segments[j].heading(uj) for j, uj in zip(np.atleast_1d(i), np.atleast_1d(u))]
-                        ).reshape(np.shape(s))
+        return self._heading(i, u)
 
     def position(self, s):
-        """Centreline (x, y) (m) at ``s`` (m): the integral of (cos psi, sin psi)."""
+        """Centreline (x, y) (m) at ``s`` (m): the integral of (cos psi, sin psi) from the
+        segment's start, by :data:`GAUSS` (exact to round-off: psi is quadratic in u)."""
         s, i, u = self._where(s)
-        out = np.empty(np.shape(s) + (2,))
-        for idx in np.ndindex(np.shape(s)):
-            j, uj = int(np.asarray(i)[idx]), float(np.asarray(u)[idx])
-            out[idx] = self.origins[j] + _integrate(self.segments[j], uj)
-        return out
+        x, w = GAUSS
+        u = np.asarray(u)[..., None]
+        psi = self._heading(np.asarray(i)[..., None], 0.5 * u * (x + 1))
+        return self.origins[i] + 0.5 * u * np.stack([np.sum(w * np.cos(psi), -1), np.sum(w * np.sin(psi), -1)], -1)
 
     def spans(self, s):
         """Index of the span and the distance into it (m) at ``s``."""
@@ -268,38 +277,49 @@ def beam_offsets(route: Route, s: float, points, axes) -> np.ndarray:
     return beam_geometry(route, s, points, axes)[0]
 
 
-def beam_geometry(route: Route, s: float, points, axes):
+def beam_geometry(route: Route, s, points, axes):
     """:func:`beam_offsets` and, for each contact, the beam section it touches seen from the
     track frame at ``s``: the unit normal of its surface (the section's y for a side face, z
     for the running surface) and its slip direction (across the rolling direction, in the
-    surface: the section's z, or y), as components along the frame's x, y, z ((n, 3) each)."""
+    surface: the section's z, or y), as components along the frame's x, y, z ((n, 3) each).
+    ``s`` may be an array of G positions: then (G, n), (G, n, 3), (G, n, 3), each position's
+    Newton iteration stopped on its own last step, as for that position alone."""
     points, along_y = _contacts(points, axes)
-    x, y, z = points.T[..., None]
-    origin, tangent, ey, ez = _section(route, float(s))
+    s_in = np.asarray(s, float)
+    s_all = np.atleast_1d(s_in)
+    x, y, z = (c[None, :, None] for c in points.T)                                    # 1 x n x 1
+    origin, tangent, ey, ez = (v[:, None, :] for v in _section(route, s_all))          # G x 1 x 3
     target = origin + x * tangent + y * ey + z * ez
-    e_axis = np.where(along_y[:, None], ey, ez)
-    unknowns = np.stack([s + x[:, 0], np.zeros(len(x)), np.zeros(len(x))], -1)      # s', t, Delta
+    side = along_y[None, :, None]
+    e_axis = np.where(side, ey, ez)
+    unknowns = np.stack(np.broadcast_arrays(s_all[:, None] + x[..., 0], 0.0, 0.0), -1)   # s', t, Delta: G x n x 3
+    active = np.ones(s_all.size, bool)
     for _ in range(NEWTON_STEPS):
-        s1 = unknowns[:, 0]
+        u = unknowns[active]
+        s1 = u[..., 0]
         if np.any((s1 < 0) | (s1 > route.length)):
-            k = int(np.argmax((s1 < 0) | (s1 > route.length)))
-            raise InputError(f"{route.source}: the beam under the contact at x = {x[k, 0]:g} m from "
-                             f"s = {s:g} m lies at s' = {s1[k]:g} m, outside the route's [0, {route.length:g}] m")
+            g, k = np.argwhere((s1 < 0) | (s1 > route.length))[0]
+            raise InputError(f"{route.source}: the beam under the contact at x = {points[k, 0]:g} m from "
+                             f"s = {s_all[active][g]:g} m lies at s' = {s1[g, k]:g} m, outside the route's "
+                             f"[0, {route.length:g}] m")
         o1, t1, ey1, ez1 = _section(route, s1)
-        line = np.where(along_y[:, None], ez1, ey1)
-        arm = y * ey1 + z * ez1 + unknowns[:, 1:2] * line
-        spin = route.bank_rate(s1)[:, None] * t1 + route.curvature(s1)[:, None] * np.array([0.0, 0.0, 1.0])
-        jacobian = np.stack([t1 + np.cross(spin, arm), line, -e_axis], -1)
-        residual = o1 + arm - target - unknowns[:, 2:3] * e_axis
+        line = np.where(side, ez1, ey1)
+        arm = y * ey1 + z * ez1 + u[..., 1:2] * line
+        spin = route.bank_rate(s1)[..., None] * t1 + route.curvature(s1)[..., None] * np.array([0.0, 0.0, 1.0])
+        jacobian = np.stack([t1 + np.cross(spin, arm), line, -e_axis[active]], -1)
+        residual = o1 + arm - target[active] - u[..., 2:3] * e_axis[active]
         step = np.linalg.solve(jacobian, -residual[..., None])[..., 0]
-        unknowns = unknowns + step
-        if np.abs(step).max() < NEWTON_TOL:
-            o1, t1, ey1, ez1 = _section(route, unknowns[:, 0])
-            frame = np.stack([tangent, ey, ez])                      # rows: the frame's axes
-            normal = np.where(along_y[:, None], ey1, ez1) @ frame.T
-            slip = np.where(along_y[:, None], ez1, ey1) @ frame.T
-            return unknowns[:, 2], normal, slip
-    raise InputError(f"{route.source}: the beam offsets at s = {s:g} m did not converge")
+        unknowns[active] = u + step
+        active[np.flatnonzero(active)[np.abs(step).max(axis=(1, 2)) < NEWTON_TOL]] = False
+        if not active.any():
+            o1, t1, ey1, ez1 = _section(route, unknowns[..., 0])
+            frame = np.stack([tangent, ey, ez], -2)                 # G x 1 x 3 x 3, rows: the frame's axes
+            normal = np.einsum("gnk,gjk->gnj", np.where(side, ey1, ez1), frame[:, 0])
+            slip = np.einsum("gnk,gjk->gnj", np.where(side, ez1, ey1), frame[:, 0])
+            out = unknowns[..., 2], normal, slip
+            return tuple(v[0] for v in out) if s_in.ndim == 0 else out
+    bad = s_all[active][0]
+    raise InputError(f"{route.source}: the beam offsets at s = {bad:g} m did not converge")
 
 
 def beam_offsets_linear(kappa: float, dkappa: float, bank_rate: float, points, axes) -> np.ndarray:

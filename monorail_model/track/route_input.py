@@ -61,12 +61,10 @@ class RouteInput:
         grid = grid[grid <= route.length - reach + 1.0]
         grid = grid[np.concatenate([[True], np.diff(grid) > 1e-6])]
         along = np.where(self._axes == "y", 1, 2)
-        rows = []
-        for s in grid:
-            distance, normal, slip = beam_geometry(route, s, self._points, self._axes)
-            rows.append(np.concatenate([distance * normal[np.arange(along.size), along],
-                                        normal.ravel(), slip.ravel()]))
-        self._spline = PchipInterpolator(grid, np.array(rows), axis=0)
+        distance, normal, slip = beam_geometry(route, grid, self._points, self._axes)      # every grid point at once
+        rows = np.concatenate([distance * normal[:, np.arange(along.size), along],
+                               normal.reshape(grid.size, -1), slip.reshape(grid.size, -1)], axis=1)
+        self._spline = PchipInterpolator(grid, rows, axis=0)
         self._rate = self._spline.derivative()
         self._n = along.size
 
