@@ -31,6 +31,8 @@ def main():
     vehicle, scenarios = ROOT / "data/vehicles/reference.yaml", ROOT / "data/scenarios.yaml"
     pd.set_option("display.width", 160)
 
+    gib, took = benchmark.back_memory()
+    print(f"this machine's memory backed: {gib:.1f} GiB touched in {took:.1f} s (benchmark.back_memory)")
     rate = benchmark.matmul_rate()
     cores = os.cpu_count() or 1
     print(f"numpy matrix product on one core: {rate:.1f} GFLOP/s ({cores} cores)")

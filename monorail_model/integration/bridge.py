@@ -200,11 +200,27 @@ class _Beam:
         return psi @ q, psi @ v + speed * slope @ q
 
 
+def _outputs(shapes, stagger: int = 4096 + 256) -> list:
+    """Arrays of ``shapes`` (every element written by the kernel) carved from one block, each
+    starting ``stagger`` bytes past a page boundary more than the last: their placement
+    relative to each other is then fixed, not left to the allocator's history (measured: the
+    reference train's run 98 ms against 109 ms, over random placements of separate arrays)."""
+    sizes = [int(np.prod(s)) for s in shapes]
+    step = stagger // 8
+    block = np.empty(sum(-(-z // 512) * 512 + step for z in sizes))
+    out, start = [], 0
+    for shape, z in zip(shapes, sizes):
+        out.append(block[start:start + z].reshape(shape))
+        start += -(-z // 512) * 512 + step
+    return out
+
+
 def _compiled(A, H, HF, X, B, k, c, f0, ru, rdu, group_of, s_of, speed, dt, spans, counts, vertical, arm):
     """The same steps as the reference loop, compiled (velocities and accelerations formed in the
     loop, as the reference forms them after it): B's sparse columns as index lists, the
     modal coordinates span by span ([vertical, lateral, torsion] modes in each span's block;
-    a contact couples only its own span's), each span's block solved by Gaussian elimination."""
+    a contact couples only its own span's), the beam's system solved by Jacobi's iteration
+    (:mod:`.bridge_kernel`)."""
     from monorail_model.integration.bridge_kernel import coupled_steps
     n, nc = ru.shape[0], B.shape[1]
     nnz = max(1, int((B != 0).sum(axis=0).max()))
@@ -216,8 +232,8 @@ def _compiled(A, H, HF, X, B, k, c, f0, ru, rdu, group_of, s_of, speed, dt, span
     omega = np.concatenate([spans.frequencies(d, counts[d]) for d in DIRECTIONS])
     mass = np.concatenate([np.full(counts[d], spans.modal_mass(d)) for d in DIRECTIONS])
     size = mv + ml + mt
-    Q, QA = np.empty((n, spans.count, size)), np.empty((n, spans.count, size))     # every row written
-    T = np.empty((n, nc))
+    V, Acc, Q, QA, T = _outputs(((n, X.shape[1]), (n, X.shape[1]), (n, spans.count, size), (n, spans.count, size),
+                                 (n, nc)))
     groups = group_of.astype(np.int64)
     ng = groups.max() + 1
     g_s, g_vertical = np.zeros(ng), np.zeros(ng, np.bool_)
@@ -227,7 +243,6 @@ def _compiled(A, H, HF, X, B, k, c, f0, ru, rdu, group_of, s_of, speed, dt, span
         for power in range(3):
             np.add.at(sums[3 * row + power], groups, weight * arm**power)
     AT = np.ascontiguousarray(np.vstack([A[:, :A.shape[0]].T, A[:, A.shape[0]:].T]))     # [A_1^T; A_2^T]
-    V, Acc = np.empty((n, X.shape[1])), np.empty((n, X.shape[1]))
     failed = coupled_steps(AT, np.ascontiguousarray(H.T), HF, X, V, Acc, bidx, bval, k, c, f0, np.ascontiguousarray(ru), np.ascontiguousarray(rdu),
                   groups, g_s, g_vertical, sums, arm.astype(float), speed, dt, spans.length, spans.count,
                   mv, ml, mt, mass, 2 * spans.zeta * omega * mass, omega**2 * mass, Q, QA, T)

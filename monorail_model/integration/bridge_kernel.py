@@ -50,14 +50,13 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
     beam = m > 0
     q, v, a = np.zeros((nspans, m)), np.zeros((nspans, m)), np.zeros((nspans, m))
     qn = np.zeros((nspans, m))
-    rhs, e = np.zeros((nspans, m)), np.zeros((nspans, m))
+    rhs, e, e_before = np.zeros((nspans, m)), np.zeros((nspans, m)), np.zeros((nspans, m))
     ng = g_s.size
     u, du = np.zeros((ng, mmax)), np.zeros((ng, mmax))
     PU, PW, DU, DW = np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m))
     G0, G1, G2, G3 = np.zeros(ng), np.zeros(ng), np.zeros(ng), np.zeros(ng)
     g_span = np.full(ng, -1)
     span_of = np.full(nc, -1)
-    sj, cj = np.zeros(mmax + 1), np.zeros(mmax + 1)
     rb, rdb = np.zeros(nc), np.zeros(nc)
     given = np.zeros(nc)
     g = np.zeros(nd)
@@ -93,14 +92,7 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
         for r in range(nd):                # as the reference forms them from the finished step
             V[row, r] = (X[i + 1, r] - X[i - 1, r]) / (2.0 * dt)
             Acc[row, r] = (X[i + 1, r] - 2.0 * X[i, r] + X[i - 1, r]) / dt**2
-        for kk in range(nc):
-            bx, bv = 0.0, 0.0
-            for j in range(nnz):
-                d = bidx[kk, j]
-                bx += bval[kk, j] * X[i, d]
-                bv += bval[kk, j] * (X[i + 1, d] - X[i - 1, d]) * half
-            gk = group_of[kk]
-            T[row, kk] = f0[kk] + k[kk] * (bx - ru[row, gk] - rb[kk]) + c[kk] * (bv - rdu[row, gk] - rdb[kk])
+        tensions(T[row], X, i, bidx, bval, k, c, f0, ru[row], rdu[row], group_of, rb, rdb, half)
         if not beam:
             continue
         for p in range(nspans):
@@ -111,14 +103,7 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
             break
         # the beam to t_i with the car's newest displacement x_{i+1} (X[i + 1])
         t_i = i * dt
-        for kk in range(nc):
-            bx, bv = 0.0, 0.0
-            for j in range(nnz):
-                d = bidx[kk, j]
-                bx += bval[kk, j] * X[i + 1, d]
-                bv += bval[kk, j] * (3.0 * X[i + 1, d] - 4.0 * X[i, d] + X[i - 1, d]) * half
-            gk = group_of[kk]
-            given[kk] = f0[kk] + k[kk] * (bx - ru[i, gk]) + c[kk] * (bv - rdu[i, gk])
+        given_tensions(given, X, i, bidx, bval, k, c, f0, ru[i], rdu[i], group_of, half)
         for p in range(nspans):
             for j in range(m):
                 rhs[p, j] = mass[j] * (4.0 * q[p, j] / dt**2 + 4.0 * v[p, j] / dt + a[p, j]) \
@@ -139,14 +124,12 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
             g_span[gi] = p
             th = math.pi * (s - p * L) / L
             s1, c1 = math.sin(th), math.cos(th)
-            sj[0], cj[0] = 0.0, 1.0
-            for j in range(1, mmax + 1):
-                sj[j] = sj[j - 1] * c1 + cj[j - 1] * s1
-                cj[j] = cj[j - 1] * c1 - sj[j - 1] * s1
+            sj, cj = s1, c1                # sin and cos of (j + 1) th, by angle addition, in registers
             for j in range(mmax):
-                u[gi, j] = sj[j + 1]
-                du[gi, j] = (j + 1) * math.pi / L * cj[j + 1]
-        if not beam_step(q, v, a, rhs, qn, e, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt,
+                u[gi, j] = sj
+                du[gi, j] = (j + 1) * math.pi / L * cj
+                sj, cj = sj * c1 + cj * s1, cj * c1 - sj * s1
+        if not beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt,
                          kdiag, PU, PW, DU, DW):
             return i
         for kk in range(nc):
@@ -158,7 +141,36 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
 
 
 @njit(cache=True, fastmath=True)
-def beam_step(q, v, a, rhs, qn, e, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt, kdiag,
+def tensions(out, X, i, bidx, bval, k, c, f0, r, rd, group_of, rb, rdb, half):
+    """The contacts' whole tensions at t_i (``out``, contacts): static, plus stiffness and
+    damping times the contact's coordinate x_i and centred rate, less the track's input
+    ``r``, ``rd`` (per group) and the beam's ``rb``, ``rdb``."""
+    for kk in range(k.size):
+        bx, bv = 0.0, 0.0
+        for j in range(bidx.shape[1]):
+            d = bidx[kk, j]
+            bx += bval[kk, j] * X[i, d]
+            bv += bval[kk, j] * (X[i + 1, d] - X[i - 1, d]) * half
+        gk = group_of[kk]
+        out[kk] = f0[kk] + k[kk] * (bx - r[gk] - rb[kk]) + c[kk] * (bv - rd[gk] - rdb[kk])
+
+
+@njit(cache=True, fastmath=True)
+def given_tensions(out, X, i, bidx, bval, k, c, f0, r, rd, group_of, half):
+    """The contacts' tensions at t_i less the beam's part, from the car's newest displacement
+    X[i + 1] and its one-sided rate (3 x_{i+1} - 4 x_i + x_{i-1}) / (2 dt)."""
+    for kk in range(k.size):
+        bx, bv = 0.0, 0.0
+        for j in range(bidx.shape[1]):
+            d = bidx[kk, j]
+            bx += bval[kk, j] * X[i + 1, d]
+            bv += bval[kk, j] * (3.0 * X[i + 1, d] - 4.0 * X[i, d] + X[i - 1, d]) * half
+        gk = group_of[kk]
+        out[kk] = f0[kk] + k[kk] * (bx - r[gk]) + c[kk] * (bv - rd[gk])
+
+
+@njit(cache=True, fastmath=True)
+def beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt, kdiag,
               PU, PW, DU, DW):
     """The beam's Newmark step with the contacts in it, the groups' spans ``g_span`` and
     shapes ``u``, ``du`` given (their positions rounded by :func:`coupled_steps` as the
@@ -197,10 +209,12 @@ def beam_step(q, v, a, rhs, qn, e, u, du, g_span, g_vertical, G0, G1, G2, G3, su
             rhs[p, j] += PU[gi, j] * L0 + PW[gi, j] * L1
     # (D + E) q = rhs, D the modes' diagonal, E the contacts' coupling: Jacobi's iteration
     # q <- (rhs - E q) / D contracts by |E| / D ~ k psi^2 dt^2 / (4 m), about 1e-4 at 1 ms,
-    # from the last step's E q (in e), which changes little in a step
+    # from E q of the last two steps (e, e_before), extrapolated: it changes little in a step
     for p in range(nspans):
         for j in range(m):
-            qn[p, j] = (rhs[p, j] - e[p, j]) / kdiag[j]
+            guess = 2.0 * e[p, j] - e_before[p, j]          # E q extrapolated from the last two steps
+            e_before[p, j] = e[p, j]
+            qn[p, j] = (rhs[p, j] - guess) / kdiag[j]
     last = 0.0
     for it in range(MAX_ITERATIONS):
         for p in range(nspans):

@@ -372,6 +372,21 @@ def flops_per_step(ndof: int = 15, profiles: int = 2) -> int:
     return 2 * padded(ndof) * (2 * ndof + 2 * profiles)
 
 
+def back_memory(gib: float = 4.0) -> tuple[float, float]:
+    """Touch and free ``gib`` GiB (at most half the free memory): on a virtual machine whose
+    host backs the guest's memory only when first touched, a page's first touch costs about
+    2 ms per MB (measured here: 4 GiB in 8 s the first time, 1.9 s after), and which of a
+    run's fresh pages are backed already is chance, so a run's time swung between 16 and
+    75 ms by that alone. Once touched, the pages stay backed. Returns the GiB touched and
+    the seconds it took."""
+    free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2**30
+    gib = max(0.0, min(gib, free / 2))
+    start = time.perf_counter()
+    blocks = [np.ones(int(gib * 2**30 / 8 / 8)) for _ in range(8)]
+    del blocks
+    return gib, time.perf_counter() - start
+
+
 def steady_heap() -> bool:
     """Fix glibc's allocator for the rest of this process: blocks up to 32 MB from the heap
     (no dynamic mmap threshold) and the heap never trimmed, so that a run's outputs reuse the
