@@ -51,6 +51,7 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
     q, v, a = np.zeros((nspans, m)), np.zeros((nspans, m)), np.zeros((nspans, m))
     qn = np.zeros((nspans, m))
     rhs, e, e_before = np.zeros((nspans, m)), np.zeros((nspans, m)), np.zeros((nspans, m))
+    live, occupied = 0, np.zeros(nspans, np.bool_)     # the spans reached so far; those with a contact now
     ng = g_s.size
     u, du = np.zeros((ng, mmax)), np.zeros((ng, mmax))
     PU, PW, DU, DW = np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m))
@@ -104,10 +105,6 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
         # the beam to t_i with the car's newest displacement x_{i+1} (X[i + 1])
         t_i = i * dt
         given_tensions(given, X, i, bidx, bval, k, c, f0, ru[i], rdu[i], group_of, half)
-        for p in range(nspans):
-            for j in range(m):
-                rhs[p, j] = mass[j] * (4.0 * q[p, j] / dt**2 + 4.0 * v[p, j] / dt + a[p, j]) \
-                    + damp[j] * (2.0 * q[p, j] / dt + v[p, j])
         for gi in range(ng):
             G0[gi], G1[gi] = 0.0, 0.0
         for kk in range(nc):
@@ -122,6 +119,7 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
             if p >= nspans:
                 continue
             g_span[gi] = p
+            live = max(live, p + 1)
             th = math.pi * (s - p * L) / L
             s1, c1 = math.sin(th), math.cos(th)
             sj, cj = s1, c1                # sin and cos of (j + 1) th, by angle addition, in registers
@@ -129,7 +127,7 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
                 u[gi, j] = sj
                 du[gi, j] = (j + 1) * math.pi / L * cj
                 sj, cj = sj * c1 + cj * s1, cj * c1 - sj * s1
-        if not beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt,
+        if not beam_step(live, occupied, mass, damp, q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt,
                          kdiag, PU, PW, DU, DW):
             return i
         for kk in range(nc):
@@ -170,14 +168,16 @@ def given_tensions(out, X, i, bidx, bval, k, c, f0, r, rd, group_of, half):
 
 
 @njit(cache=True, fastmath=True)
-def beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt, kdiag,
+def beam_step(live, occupied, mass, damp, q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, G2, G3, sums, speed, dt, mv, ml, mt, kdiag,
               PU, PW, DU, DW):
     """The beam's Newmark step with the contacts in it, the groups' spans ``g_span`` and
     shapes ``u``, ``du`` given (their positions rounded by :func:`coupled_steps` as the
-    reference rounds them; fast-math here, where nothing is rounded to a span): ``rhs`` holds
-    the modes' own part, ``G0`` and ``G1`` each group's given tension and its moment. Updates
-    q, v, a and leaves in G0..G3 each group's beam displacement, twist and their rates; False
-    if the iteration did not converge. Each group's shapes and slopes are laid out over its
+    reference rounds them; fast-math here, where nothing is rounded to a span), ``G0`` and
+    ``G1`` each group's given tension and its moment, over the first ``live`` spans (those
+    reached so far; the others are at rest), ``occupied``, rhs, qn, e, e_before scratch (e,
+    e_before: E q of the last two steps). Updates q, v, a and leaves in G0..G3 each group's
+    beam displacement, twist and their rates; False if the iteration did not converge. Each
+    group's shapes and slopes are laid out over its
     span's m modes (PU, DU: its direction's; PW, DW: torsion's; zero elsewhere), so that every
     product is a length-m loop the compiler vectorises."""
     nspans, m = q.shape
@@ -194,6 +194,10 @@ def beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, 
             PU[gi, o + j], DU[gi, o + j] = u[gi, j], du[gi, j]
         for j in range(mt):
             PW[gi, ot + j], DW[gi, ot + j] = u[gi, j], du[gi, j]
+    for p in range(live):                                   # the modes' own part of the right-hand side
+        for j in range(m):
+            rhs[p, j] = mass[j] * (4.0 * q[p, j] / dt**2 + 4.0 * v[p, j] / dt + a[p, j]) \
+                + damp[j] * (2.0 * q[p, j] / dt + v[p, j])
     for gi in range(ng):
         p = g_span[gi]
         if p < 0:
@@ -210,16 +214,31 @@ def beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, 
     # (D + E) q = rhs, D the modes' diagonal, E the contacts' coupling: Jacobi's iteration
     # q <- (rhs - E q) / D contracts by |E| / D ~ k psi^2 dt^2 / (4 m), about 1e-4 at 1 ms,
     # from E q of the last two steps (e, e_before), extrapolated: it changes little in a step
-    for p in range(nspans):
-        for j in range(m):
-            guess = 2.0 * e[p, j] - e_before[p, j]          # E q extrapolated from the last two steps
-            e_before[p, j] = e[p, j]
-            qn[p, j] = (rhs[p, j] - guess) / kdiag[j]
+    # spans without a contact have E = 0 (their solve is their diagonal's); beyond the first
+    # ``live`` spans (never reached yet) the beam is at rest and stays so
+    for p in range(live):
+        occupied[p] = False
+    for gi in range(ng):
+        if g_span[gi] >= 0:
+            occupied[g_span[gi]] = True
+    rest = 0.0                                              # the largest coordinate of the free spans
+    for p in range(live):
+        if occupied[p]:
+            for j in range(m):
+                guess = 2.0 * e[p, j] - e_before[p, j]      # E q extrapolated from the last two steps
+                e_before[p, j] = e[p, j]
+                qn[p, j] = (rhs[p, j] - guess) / kdiag[j]
+        else:
+            for j in range(m):
+                e[p, j], e_before[p, j] = 0.0, 0.0
+                qn[p, j] = rhs[p, j] / kdiag[j]
+                rest = max(rest, abs(qn[p, j]))
     last = 0.0
     for it in range(MAX_ITERATIONS):
-        for p in range(nspans):
-            for j in range(m):
-                e[p, j] = 0.0
+        for p in range(live):
+            if occupied[p]:
+                for j in range(m):
+                    e[p, j] = 0.0
         for gi in range(ng):
             p = g_span[gi]
             if p < 0:
@@ -235,13 +254,14 @@ def beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, 
             E1 = S1[gi] * Uq + speed * (C1[gi] * Ud + C2[gi] * Wd) + S2[gi] * Wq
             for j in range(m):
                 e[p, j] += PU[gi, j] * E0 + PW[gi, j] * E1
-        change, size = 0.0, 0.0
-        for p in range(nspans):
-            for j in range(m):
-                new = (rhs[p, j] - e[p, j]) / kdiag[j]
-                change = max(change, abs(new - qn[p, j]))
-                size = max(size, abs(new))
-                qn[p, j] = new
+        change, size = 0.0, rest
+        for p in range(live):
+            if occupied[p]:
+                for j in range(m):
+                    new = (rhs[p, j] - e[p, j]) / kdiag[j]
+                    change = max(change, abs(new - qn[p, j]))
+                    size = max(size, abs(new))
+                    qn[p, j] = new
         # the newest iterate's error is about the contraction (this change over the last) times
         # this change: stop when that is at most TOLERANCE (a sweep sooner than on the change itself)
         if change <= TOLERANCE * size or (it > 0 and change < last and change * change <= TOLERANCE * size * last):
@@ -249,7 +269,7 @@ def beam_step(q, v, a, rhs, qn, e, e_before, u, du, g_span, g_vertical, G0, G1, 
         last = change
     else:
         return False
-    for p in range(nspans):
+    for p in range(live):
         for j in range(m):
             vn = 2.0 * (qn[p, j] - q[p, j]) / dt - v[p, j]
             a[p, j] = 4.0 * (qn[p, j] - q[p, j]) / dt**2 - 4.0 * v[p, j] / dt - a[p, j]
