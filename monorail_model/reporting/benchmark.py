@@ -411,8 +411,9 @@ def bridge_train(train_file="data/trains/reference.yaml", cars=4, spans=3, durat
     ``duration`` s at ``dt`` (at ``speed_kmh``, so that the train is on the spans through the
     run), side by side with its baseline, the same train's rigid-beam run by the linear
     integrator's compiled kernel (``simulate``, inputs included), interleaved over
-    ``repeat`` repeats (min and median); after one untimed run of each (compilation), with
-    the allocator steady (:func:`steady_heap`, for the rest of the process)."""
+    ``repeat`` repeats (min and median); after two untimed rounds (compilation, and the heap
+    grown to what the runs take), with the allocator steady (:func:`steady_heap`, for the rest
+    of the process)."""
     heap = steady_heap()
     from monorail_model.integration.bridge import simulate_on_beam
     from monorail_model.studies.bridge_study import MODES
@@ -426,8 +427,9 @@ def bridge_train(train_file="data/trains/reference.yaml", cars=4, spans=3, durat
                 train, track, beam, MODES, duration, dt),
             "baseline: rigid beam (simulate, compiled linear kernel)": lambda: simulate(train, track, duration, dt)}
     times = {name: [] for name in runs}
-    for fn in runs.values():
-        fn()
+    for _ in range(2):                 # compilation, and the heap grown to what the runs take
+        for fn in runs.values():
+            fn()
     for _ in range(repeat):
         for name, fn in runs.items():
             start = time.perf_counter()
