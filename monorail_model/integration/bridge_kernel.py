@@ -5,7 +5,9 @@ B (k r_b + c r_b')), the contacts' whole tensions at t_n, then the beam's Newmar
 the contacts' springs and dampers in it. The modal coordinates are held span by span,
 [vertical, lateral, torsion] modes in each span's block of m = mv + ml + mt. The contacts
 that share a position and a direction (a left and right pair) share their shapes
-sin(j pi xi / L) (by the angle-addition recurrence from one sine and cosine), in their
+sin(j pi xi / L) (by the angle-addition recurrence from one sine and cosine, which itself
+turns by pi V dt / L a step, taken exactly on entering a span and every :data:`REANCHOR`
+steps), in their
 direction's modes and, times each one's arm, in the torsion modes, so a pair acts through
 the sums of its stiffness and damping times the arms' powers 0, 1, 2. The Newmark system
 (D + E) q = rhs, D the modes' own diagonal and E the contacts' coupling, is solved by
@@ -28,6 +30,7 @@ from numba import njit
 
 
 MAX_ITERATIONS = 50
+REANCHOR = 256             # steps between exact sines of the groups' angles (the rotation's rounding)
 TOLERANCE = 1e-15          # of the largest modal coordinate: the iteration's stop (its estimated error)
 
 
@@ -56,7 +59,9 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
     u, du = np.zeros((ng, mmax)), np.zeros((ng, mmax))
     PU, PW, DU, DW = np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m)), np.zeros((ng, m))
     G0, G1, G2, G3 = np.zeros(ng), np.zeros(ng), np.zeros(ng), np.zeros(ng)
-    g_span = np.full(ng, -1)
+    g_span, g_span_before = np.full(ng, -1), np.full(ng, -1)
+    g_sin, g_cos = np.zeros(ng), np.zeros(ng)      # each group's sin and cos of pi xi / L, rotated step by step
+    sin_step, cos_step = math.sin(math.pi * speed * dt / L), math.cos(math.pi * speed * dt / L)
     span_of = np.full(nc, -1)
     rb, rdb = np.zeros(nc), np.zeros(nc)
     given = np.zeros(nc)
@@ -111,6 +116,8 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
             G0[group_of[kk]] += given[kk]
             G1[group_of[kk]] += arm[kk] * given[kk]
         for gi in range(ng):
+            g_span_before[gi] = g_span[gi]
+        for gi in range(ng):
             s = speed * t_i + g_s[gi]
             g_span[gi] = -1
             if s < 0.0:
@@ -118,10 +125,15 @@ def coupled_steps(AT, HT, HF, X, V, Acc, bidx, bval, k, c, f0, ru, rdu, group_of
             p = int(math.floor(s / L))
             if p >= nspans:
                 continue
-            g_span[gi] = p
             live = max(live, p + 1)
-            th = math.pi * (s - p * L) / L
-            s1, c1 = math.sin(th), math.cos(th)
+            if p != g_span_before[gi] or i % REANCHOR == 0:    # a new span, or the rotation's rounding
+                th = math.pi * (s - p * L) / L
+                s1, c1 = math.sin(th), math.cos(th)
+            else:                           # the angle grows by pi V dt / L a step: rotate by it
+                s0, c0 = g_sin[gi], g_cos[gi]
+                s1, c1 = s0 * cos_step + c0 * sin_step, c0 * cos_step - s0 * sin_step
+            g_sin[gi], g_cos[gi] = s1, c1
+            g_span[gi] = p
             sj, cj = s1, c1                # sin and cos of (j + 1) th, by angle addition, in registers
             for j in range(mmax):
                 u[gi, j] = sj
